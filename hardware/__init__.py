@@ -1,0 +1,1 @@
+"""Device interfaces (arm driver, pose source), each with a simulated and a real implementation."""

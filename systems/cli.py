@@ -1,0 +1,109 @@
+"""The `primitives` command: runs scenarios (and, as the project grows, benchmarks).
+
+Everything it does is one import away: `systems.scenario.load_scenario` and
+`systems.run.run_scenario`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+from pathlib import Path
+
+from systems.scenario import DEFAULT_SCENARIO, SCENARIOS_DIR, ScenarioError, load_scenario
+
+EXIT_BAD_INPUT = 2
+
+log = logging.getLogger("primitives")
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="primitives",
+        description="Robotic manipulation primitives (thesis implementation on Drake).",
+    )
+    parser.add_argument(
+        "-v", "--verbose", action="store_true", help="log debug messages to the console"
+    )
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    run = commands.add_parser(
+        "run",
+        help="simulate a scenario and write its run folder",
+        description=(
+            "Simulate a scenario (a YAML file; see scenarios/ and the README) and write "
+            "runs/<time>-<name>/ with scenario.yaml, metrics.json, replay.html and run.log. "
+            "Exits with 2 and a one-line message when the scenario is malformed."
+        ),
+    )
+    run.add_argument(
+        "scenario",
+        nargs="?",
+        default=str(DEFAULT_SCENARIO),
+        help="scenario file, or the name of one in scenarios/ (default: scenarios/default.yaml)",
+    )
+    run.add_argument(
+        "--output-dir", default="runs", type=Path,
+        help="folder under which the run folder is made (default: runs)",
+    )
+    run.add_argument(
+        "--duration", type=float, default=None,
+        help="override the scenario's simulation_duration (simulated seconds)",
+    )
+    run.add_argument(
+        "--no-replay", action="store_true",
+        help="do not start Meshcat nor write replay.html (faster)",
+    )
+    run.add_argument("--quiet", action="store_true", help="no progress bar")
+    return parser
+
+
+def resolve_scenario_path(name: str) -> Path:
+    """A path as given, else `scenarios/<name>` or `scenarios/<name>.yaml`."""
+    for candidate in (Path(name), SCENARIOS_DIR / name, SCENARIOS_DIR / f"{name}.yaml"):
+        if candidate.is_file():
+            return candidate
+    raise ScenarioError(f"{name}: no such scenario file (nor in {SCENARIOS_DIR})")
+
+
+def _run(args: argparse.Namespace) -> int:
+    from systems.run import run_scenario  # Drake systems load only when needed.
+
+    path = resolve_scenario_path(args.scenario)
+    scenario = load_scenario(path)
+    if args.duration is not None:
+        if args.duration <= 0:
+            raise ScenarioError(f"--duration: expected a positive number, got {args.duration}")
+        scenario.simulation_duration = args.duration
+    try:
+        result = run_scenario(
+            scenario, args.output_dir, replay=not args.no_replay, progress=not args.quiet
+        )
+    except ScenarioError as e:
+        raise ScenarioError(f"{path}: {e}") from None
+    print(json.dumps({"run_folder": str(result.folder), **_summary(result.metrics)}, indent=2))
+    return 0
+
+
+def _summary(metrics: dict) -> dict:
+    return {k: metrics[k] for k in ("simulated_time", "wall_time", "task") if k in metrics}
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    logging.basicConfig(
+        level=logging.DEBUG if args.verbose else logging.INFO,
+        format="%(levelname)s %(name)s: %(message)s",
+    )
+    try:
+        if args.command == "run":
+            return _run(args)
+    except ScenarioError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    return EXIT_BAD_INPUT
+
+
+if __name__ == "__main__":
+    sys.exit(main())

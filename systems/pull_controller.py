@@ -1,0 +1,178 @@
+"""A Cartesian pulling controller: it lowers the finger into a hole of the tracked body,
+pulls along a straight line on the table and raises the finger (thesis section 2.6.2).
+
+The controller plans once, when the first pose measurement of the body has arrived, from
+that measurement and the measured arm configuration. Its output, the desired pose of the
+finger tip, feeds Drake's differential inverse kinematics, whose joint positions drive the
+arm through `abb.position`.
+"""
+
+
+import dataclasses as dc
+import math
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.framework import Context, LeafSystem, State
+
+from hardware.pose_source import PoseMeasurement
+
+
+@dc.dataclass
+class StraightPull:
+    """Pull a body along a straight line through one of its holes."""
+
+    # The tracked body to pull (a body of the plant and of the pose source).
+    body: str = "rectangle"
+    # The frame of the body's model that marks the hole the finger goes into.
+    hole: str = "hole_0"
+    # Pull direction in the table plane, degrees from the world x axis.
+    direction_deg: float = 90.0
+    # How far the finger travels while pulling, metres.
+    distance: float = 0.15
+    # Finger speed while pulling, m/s (the thesis pulls at 25 mm/s).
+    speed: float = 0.025
+    # Height of the flange (tool0) in the world while moving above the table, metres
+    # (0.470 m in the thesis' robot base frame).
+    safe_height: float = 0.470
+    # Height of the flange while the finger is in the hole, metres (0.435 m there).
+    contact_height: float = 0.435
+    # Finger speed when moving between holes above the table, m/s.
+    approach_speed: float = 0.10
+    # Finger speed when lowering into and rising out of the hole, m/s.
+    vertical_speed: float = 0.02
+    # The earliest time at which the controller plans, seconds (it also waits for a pose).
+    start_time: float = 0.1
+    # The goal pose of the body, [x, y, yaw_deg], against which the run reports its error;
+    # empty for none.
+    goal: list[float] = dc.field(default_factory=list)
+
+
+def check_straight_pull(task: StraightPull) -> None:
+    """Raises ValueError, naming the field, if `task` cannot be executed."""
+    for name in ("distance", "speed", "approach_speed", "vertical_speed"):
+        if not getattr(task, name) > 0:
+            raise ValueError(f"task.{name}: expected a positive number, got {getattr(task, name)}")
+    if task.contact_height >= task.safe_height:
+        raise ValueError(
+            f"task.contact_height: expected below safe_height ({task.safe_height}), "
+            f"got {task.contact_height}"
+        )
+    if len(task.goal) not in (0, 3):
+        raise ValueError(f"task.goal: expected [x, y, yaw_deg] or [], got {task.goal}")
+
+
+@dc.dataclass(frozen=True)
+class CartesianPlan:
+    """A piecewise-linear path of the finger tip: waypoints and the times to reach them."""
+
+    times: np.ndarray  # (n,) seconds, increasing
+    points: np.ndarray  # (n, 3) tip positions in the world
+    phases: tuple[str, ...]  # name of the segment that ends at each waypoint (n - 1)
+    hole_start: np.ndarray  # (2,) measured hole position when the plan was made
+
+    def position(self, t: float) -> np.ndarray:
+        """The tip position at time t (held before the first and after the last time)."""
+        return np.array([np.interp(t, self.times, self.points[:, i]) for i in range(3)])
+
+    @property
+    def end_time(self) -> float:
+        return float(self.times[-1])
+
+
+# The finger points straight down: tool0's x axis (the flange normal) is -z of the world.
+FINGER_DOWN = RotationMatrix.MakeYRotation(math.pi / 2)
+
+
+def plan_straight_pull(
+    task: StraightPull, t0: float, tip_now: np.ndarray, hole_xy: np.ndarray, tip_drop: float
+) -> CartesianPlan:
+    """Waypoints: above the hole at the safe height, down into the hole, along the pull
+    line, and up again. `tip_drop` is how far the tip lies below the flange."""
+    safe_z, contact_z = task.safe_height - tip_drop, task.contact_height - tip_drop
+    direction = np.array([math.cos(math.radians(task.direction_deg)),
+                          math.sin(math.radians(task.direction_deg))])
+    end_xy = hole_xy + task.distance * direction
+    points = np.array([
+        tip_now,
+        [*hole_xy, safe_z],
+        [*hole_xy, contact_z],
+        [*end_xy, contact_z],
+        [*end_xy, safe_z],
+    ])
+    check_straight_pull(task)
+    speeds = [task.approach_speed, task.vertical_speed, task.speed, task.vertical_speed]
+    lengths = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    durations = np.maximum(lengths / np.array(speeds), 0.05)
+    times = t0 + np.concatenate([[0.0], np.cumsum(durations)])
+    return CartesianPlan(times, points, ("approach", "lower", "pull", "raise"), hole_xy.copy())
+
+
+class StraightPullController(LeafSystem):
+    """Inputs `pose_measured` (PoseMeasurement of the body) and `abb.position_measured`;
+    output `X_WE_desired`, the desired pose of the finger tip. State: the plan (abstract),
+    made in a periodic event once a pose has been received."""
+
+    def __init__(
+        self,
+        task: StraightPull,
+        robot: MultibodyPlant,
+        tip_frame_name: str,
+        p_BH: np.ndarray,
+        period: float = 0.01,
+    ):
+        super().__init__()
+        self._task, self._robot, self._p_BH = task, robot, np.asarray(p_BH, float)
+        self._robot_context = robot.CreateDefaultContext()
+        self._tip = robot.GetFrameByName(tip_frame_name)
+        tool0 = robot.GetFrameByName("tool0")
+        X_tool_tip = tool0.CalcPose(self._robot_context, self._tip)
+        # With the finger down, the tip lies this far below the flange.
+        self._tip_drop = float(np.linalg.norm(X_tool_tip.inverse().translation()))
+        self.DeclareAbstractInputPort("pose_measured", AbstractValue.Make(PoseMeasurement()))
+        self.DeclareVectorInputPort("abb.position_measured", robot.num_positions())
+        self._plan = self.DeclareAbstractState(AbstractValue.Make(None))
+        self.DeclareAbstractOutputPort(
+            "X_WE_desired",
+            alloc=lambda: AbstractValue.Make(RigidTransform()),
+            calc=self._calc_desired,
+        )
+        self.DeclarePeriodicUnrestrictedUpdateEvent(
+            period_sec=period, offset_sec=0.0, update=self._maybe_plan
+        )
+
+    def _tip_position(self, context: Context) -> np.ndarray:
+        q = self.GetInputPort("abb.position_measured").Eval(context)
+        self._robot.SetPositions(self._robot_context, q)
+        return self._tip.CalcPoseInWorld(self._robot_context).translation()
+
+    def _maybe_plan(self, context: Context, state: State) -> None:
+        if self.plan(context) is not None or context.get_time() < self._task.start_time:
+            return
+        measurement = self.GetInputPort("pose_measured").Eval(context)
+        if not measurement.valid:
+            return
+        hole_xy = (measurement.pose @ self._p_BH)[:2]
+        plan = plan_straight_pull(
+            self._task, context.get_time(), self._tip_position(context), hole_xy, self._tip_drop
+        )
+        state.get_mutable_abstract_state(self._plan).set_value(plan)
+
+    def _calc_desired(self, context: Context, output: AbstractValue) -> None:
+        plan = self.plan(context)
+        if plan is None:
+            p = self._tip_position(context)
+        else:
+            p = plan.position(context.get_time())
+        output.set_value(RigidTransform(FINGER_DOWN, p))
+
+    @property
+    def hole_in_body(self) -> np.ndarray:
+        """p_BH, the hole the finger goes into, in the body frame."""
+        return self._p_BH.copy()
+
+    def plan(self, context: Context) -> CartesianPlan | None:
+        """The plan held in `context`, or None before it is made."""
+        return context.get_abstract_state(self._plan).get_value()

@@ -1,0 +1,121 @@
+"""The Diagram of a pulling scenario: the station, and a controller that connects only to
+the station's contract ports (so the same controller drives the simulated or real arm).
+
+    StraightPullController --X_WE_desired--> DifferentialInverseKinematicsIntegrator
+        --joint_positions--> station `abb.position`
+    station `<body>.pose_measured`, `abb.position_measured` --> StraightPullController
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+
+import numpy as np
+from pydrake.geometry import Meshcat
+from pydrake.multibody.inverse_kinematics import (
+    DifferentialInverseKinematicsIntegrator,
+    DifferentialInverseKinematicsParameters,
+)
+from pydrake.multibody.parsing import ModelDirectives, Parser, ProcessModelDirectives
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.framework import Context, Diagram, DiagramBuilder
+
+from systems.models import configure_parser
+from systems.pull_controller import StraightPullController, check_straight_pull
+from systems.scenario import Scenario, ScenarioError
+from systems.station import Station, build_station
+
+TIP_FRAME = "finger_tip"
+IK_PERIOD = 0.005
+
+
+@dc.dataclass
+class PullingDiagram:
+    """The built Diagram and handles to its parts."""
+
+    diagram: Diagram
+    station: Station
+    controller: StraightPullController
+    ik: DifferentialInverseKinematicsIntegrator
+    controller_plant: MultibodyPlant
+
+    def initialize(self, root: Context) -> None:
+        """Starts the IK integrator and the driver at the arm's initial configuration."""
+        plant = self.station.plant
+        q0 = plant.GetPositions(plant.GetMyContextFromRoot(root), self.station.arm)
+        self.ik.SetPositions(self.ik.GetMyMutableContextFromRoot(root), q0)
+        interpolator = self.station.diagram.GetSubsystemByName("abb.command_interpolator")
+        interpolator.set_initial_position(
+            interpolator.GetMyMutableContextFromRoot(root), q0
+        )
+
+
+def build_controller_plant(scenario: Scenario) -> MultibodyPlant:
+    """An arm-only plant for kinematics: the arm's model and its weld to the world, taken
+    from the scenario's directives (a controller never sees the world's other bodies)."""
+    name = scenario.arm_driver.model_name
+    mine = [
+        d for d in scenario.directives
+        if (d.add_model is not None and d.add_model.name == name)
+        or (d.add_weld is not None and d.add_weld.child.startswith(f"{name}::"))
+    ]
+    plant = MultibodyPlant(time_step=0.0)
+    ProcessModelDirectives(ModelDirectives(directives=mine), plant, configure_parser(Parser(plant)))
+    plant.Finalize()
+    return plant
+
+
+def hole_in_body(station: Station, body_name: str, hole: str) -> np.ndarray:
+    """p_BH, the hole frame's origin in the body frame (known object geometry)."""
+    plant = station.plant
+    body = plant.GetBodyByName(body_name)
+    if not plant.HasFrameNamed(hole, body.model_instance()):
+        raise ScenarioError(f"task.hole: the model of '{body_name}' has no frame named '{hole}'")
+    frame = plant.GetFrameByName(hole, body.model_instance())
+    context = plant.CreateDefaultContext()
+    return frame.CalcPose(context, body.body_frame()).translation()
+
+
+def build_pulling_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> PullingDiagram:
+    """Builds station, differential IK and pulling controller for `scenario`."""
+    task = scenario.task
+    try:
+        check_straight_pull(task)
+    except ValueError as e:
+        raise ScenarioError(str(e)) from None
+    if task.body not in scenario.pose_source.bodies:
+        raise ScenarioError(f"task.body: '{task.body}' is not tracked by the pose source")
+    builder = DiagramBuilder()
+    station = build_station(scenario, meshcat)
+    builder.AddSystem(station.diagram)
+    robot = build_controller_plant(scenario)
+    params = DifferentialInverseKinematicsParameters(robot.num_positions(), robot.num_velocities())
+    params.set_joint_position_limits(
+        (robot.GetPositionLowerLimits(), robot.GetPositionUpperLimits())
+    )
+    v_max = robot.GetVelocityUpperLimits()
+    params.set_joint_velocity_limits((-v_max, v_max))
+    tip = robot.GetFrameByName(TIP_FRAME)
+    ik = builder.AddNamedSystem(
+        "differential_ik",
+        DifferentialInverseKinematicsIntegrator(robot, robot.world_frame(), tip, IK_PERIOD, params),
+    )
+    p_BH = hole_in_body(station, task.body, task.hole)
+    controller = builder.AddNamedSystem(
+        "pull_controller", StraightPullController(task, robot, TIP_FRAME, p_BH)
+    )
+    builder.Connect(
+        station.diagram.GetOutputPort(f"{task.body}.pose_measured"),
+        controller.GetInputPort("pose_measured"),
+    )
+    builder.Connect(
+        station.diagram.GetOutputPort("abb.position_measured"),
+        controller.GetInputPort("abb.position_measured"),
+    )
+    builder.Connect(controller.GetOutputPort("X_WE_desired"), ik.GetInputPort("X_AE_desired"))
+    builder.Connect(
+        ik.GetOutputPort("joint_positions"), station.diagram.GetInputPort("abb.position")
+    )
+    diagram = builder.Build()
+    diagram.set_name(scenario.name or "pulling")
+    return PullingDiagram(diagram, station, controller, ik, robot)

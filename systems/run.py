@@ -1,0 +1,210 @@
+"""Runs a scenario and writes its run folder:
+
+    runs/<time>-<scenario>/
+        scenario.yaml   the fully resolved scenario
+        metrics.json    final poses, errors to the goal, pose-source counts, wall time
+        replay.html     Meshcat's self-contained replay of the whole run
+        run.log         the log of the run
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import json
+import logging
+import math
+import time
+from datetime import datetime
+from pathlib import Path
+
+import numpy as np
+from pydrake.geometry import Meshcat, MeshcatParams
+from pydrake.math import RigidTransform
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from tqdm import tqdm
+
+from hardware.pose_source import planar_pose
+from systems.pulling_diagram import PullingDiagram, build_pulling_diagram
+from systems.scenario import Scenario, dump_scenario
+
+log = logging.getLogger(__name__)
+
+# After the task's plan ends, the simulation runs this much longer (s), to settle.
+SETTLE_TIME = 0.5
+# Simulated seconds between progress updates (and checks for the end of the task).
+CHUNK = 0.1
+
+
+@dc.dataclass
+class RunResult:
+    """Where a run wrote its files, and its metrics."""
+
+    folder: Path
+    metrics: dict
+
+
+# Where the replay's camera looks from and at (world frame, metres): the table from the
+# front right, the arm on the left.
+CAMERA_POSITION = (1.0, -0.4, 0.75)
+CAMERA_TARGET = (0.52, 0.12, 0.34)
+
+
+def local_meshcat() -> Meshcat:
+    """A Meshcat server that listens on localhost only (Drake's default listens on
+    every interface), with the camera on the work table."""
+    meshcat = Meshcat(MeshcatParams(host="localhost"))
+    meshcat.SetCameraPose(np.array(CAMERA_POSITION), np.array(CAMERA_TARGET))
+    return meshcat
+
+
+def make_run_folder(root: Path, name: str) -> Path:
+    """A new folder `root/<time>-<name>`, never one that exists."""
+    stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
+    folder = root / f"{stamp}-{name}"
+    suffix = 1
+    while folder.exists():
+        suffix += 1
+        folder = root / f"{stamp}-{name}-{suffix}"
+    folder.mkdir(parents=True)
+    return folder
+
+
+def run_scenario(
+    scenario: Scenario,
+    output_root: Path | str = "runs",
+    meshcat: Meshcat | None = None,
+    replay: bool = True,
+    progress: bool = True,
+) -> RunResult:
+    """Builds, simulates and records `scenario`; returns the run folder and metrics.
+    A replay needs Meshcat: one listening on localhost is made if none is given."""
+    folder = make_run_folder(Path(output_root), scenario.name or "scenario")
+    handler = logging.FileHandler(folder / "run.log")
+    handler.setLevel(logging.INFO)
+    handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(name)s: %(message)s"))
+    root = logging.getLogger()
+    root_level = root.level
+    root.setLevel(min(root_level, logging.INFO) if root_level else logging.INFO)
+    root.addHandler(handler)
+    try:
+        (folder / "scenario.yaml").write_text(dump_scenario(scenario))
+        if replay and meshcat is None:
+            meshcat = local_meshcat()
+        metrics = _simulate(scenario, folder, meshcat if replay else None, progress)
+        (folder / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+        log.info("wrote %s", folder)
+    except Exception:
+        log.exception("the run failed; what it wrote so far stays in %s", folder)
+        raise
+    finally:
+        root.removeHandler(handler)
+        root.setLevel(root_level)
+        handler.close()
+    return RunResult(folder, metrics)
+
+
+def _simulate(scenario: Scenario, folder: Path, meshcat: Meshcat | None, progress: bool) -> dict:
+    wall_start = time.perf_counter()
+    built = build_pulling_diagram(scenario, meshcat)
+    simulator = Simulator(built.diagram)
+    ApplySimulatorConfig(scenario.simulator_config, simulator)
+    root = simulator.get_mutable_context()
+    built.initialize(root)
+    initial = _true_poses(built, root)
+    if meshcat is not None:
+        meshcat.StartRecording()
+    log.info("simulating '%s' for at most %.1f s", scenario.name, scenario.simulation_duration)
+    simulator.Initialize()
+    _advance(simulator, built, scenario.simulation_duration, progress)
+    wall = time.perf_counter() - wall_start
+    if meshcat is not None:
+        meshcat.StopRecording()
+        meshcat.PublishRecording()
+        (folder / "replay.html").write_text(meshcat.StaticHtml())
+    return _metrics(scenario, built, root, initial, wall)
+
+
+def _advance(simulator: Simulator, built: PullingDiagram, duration: float, progress: bool) -> None:
+    root = simulator.get_context()
+    controller_context = built.controller.GetMyContextFromRoot(root)
+    bar = tqdm(
+        total=duration, disable=not progress, leave=False,
+        bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} simulated s [{elapsed}<{remaining}]",
+    )
+    t = root.get_time()
+    while t < duration - 1e-9:
+        t = min(duration, t + CHUNK)
+        simulator.AdvanceTo(t)
+        bar.update(t - bar.n)
+        plan = built.controller.plan(controller_context)
+        if plan is not None and t >= plan.end_time + SETTLE_TIME:
+            break
+    bar.close()
+    log.info("stopped at t = %.2f s", root.get_time())
+
+
+def _true_poses(built: PullingDiagram, root) -> dict[str, RigidTransform]:
+    plant = built.station.plant
+    context = plant.GetMyContextFromRoot(root)
+    bodies = built.station.pose_source_bodies
+    return {name: plant.EvalBodyPoseInWorld(context, plant.GetBodyByName(name)) for name in bodies}
+
+
+def _pose_dict(X: RigidTransform) -> dict:
+    x, y, yaw = planar_pose(X)
+    return {"x": x, "y": y, "z": float(X.translation()[2]), "yaw_deg": math.degrees(yaw)}
+
+
+def _metrics(scenario: Scenario, built: PullingDiagram, root, initial: dict, wall: float) -> dict:
+    final = _true_poses(built, root)
+    station_context = built.station.diagram.GetMyContextFromRoot(root)
+    bodies = {}
+    for name, X in final.items():
+        measured = built.station.diagram.GetOutputPort(f"{name}.pose_measured").Eval(
+            station_context
+        )
+        bodies[name] = {
+            "initial_pose": _pose_dict(initial[name]),
+            "final_pose": _pose_dict(X),
+            "final_pose_measured": _pose_dict(measured.pose) if measured.valid else None,
+        }
+    sent, dropped = built.station.pose_source.packet_counts(
+        built.station.pose_source.GetMyContextFromRoot(root)
+    )
+    return {
+        "scenario": scenario.name,
+        "simulated_time": root.get_time(),
+        "wall_time": wall,
+        "bodies": bodies,
+        "task": _task_metrics(scenario, built, root, initial, final),
+        "pose_source": {"packets": sent, "dropped": dropped},
+    }
+
+
+def _task_metrics(scenario, built: PullingDiagram, root, initial: dict, final: dict) -> dict:
+    task = scenario.task
+    plan = built.controller.plan(built.controller.GetMyContextFromRoot(root))
+    direction = np.array([math.cos(math.radians(task.direction_deg)),
+                          math.sin(math.radians(task.direction_deg))])
+    moved = final[task.body].translation()[:2] - initial[task.body].translation()[:2]
+    p_BH = built.controller.hole_in_body
+    hole_moved = (final[task.body] @ p_BH)[:2] - (initial[task.body] @ p_BH)[:2]
+    result = {
+        "type": type(task).__name__,
+        "planned": plan is not None,
+        "completed": plan is not None and root.get_time() >= plan.end_time,
+        "commanded_distance": task.distance,
+        "hole_displacement_along_pull": float(hole_moved @ direction),
+        "body_displacement_along_pull": float(moved @ direction),
+        "body_displacement_across_pull": float(direction[0] * moved[1] - direction[1] * moved[0]),
+    }
+    if task.goal:
+        x, y, yaw = planar_pose(final[task.body])
+        gx, gy, gyaw = task.goal
+        error = math.remainder(math.degrees(yaw) - gyaw, 360.0)
+        result["goal"] = {"x": gx, "y": gy, "yaw_deg": gyaw}
+        result["goal_error"] = {
+            "position_m": math.hypot(x - gx, y - gy),
+            "orientation_deg": abs(error),
+        }
+    return result

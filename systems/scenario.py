@@ -1,0 +1,169 @@
+"""Scenario files: YAML that a user edits, loaded into typed dataclasses.
+
+In the style of Drake's `examples/hardware_sim` and the manipulation course's station, a
+scenario is built from Drake's own config structs. A scenario may name a `base` file,
+whose fields it overrides (nested structs merge field by field; lists are replaced).
+Every mistake becomes a `ScenarioError` whose message is one line naming the file, the
+line, the field and what was expected.
+"""
+
+
+import dataclasses as dc
+from pathlib import Path
+
+import yaml
+from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+from pydrake.multibody.parsing import ModelDirective, PackageMap
+from pydrake.multibody.plant import MultibodyPlantConfig
+from pydrake.systems.analysis import SimulatorConfig
+from pydrake.visualization import VisualizationConfig
+
+from hardware.arm_driver import ArmDriverConfig, SimAbbDriver
+from hardware.pose_source import PoseSourceConfig, SimOptiTrack
+from systems.models import PACKAGE_NAME, models_dir
+from systems.pull_controller import StraightPull
+from systems.yaml_schema import SchemaError, check_node, compose
+
+SCENARIOS_DIR = Path(__file__).resolve().parent.parent / "scenarios"
+DEFAULT_SCENARIO = SCENARIOS_DIR / "default.yaml"
+
+TaskConfig = StraightPull
+"""The tasks a scenario can run (later tasks join this union)."""
+
+
+@dc.dataclass
+class Scenario:
+    """Everything needed to build and run one station simulation."""
+
+    # A scenario file whose fields this one overrides, relative to this file; empty for
+    # none.
+    base: str = ""
+    # Name of the scenario, used in the run folder's name; the file's stem if empty.
+    name: str = ""
+    # The models and their initial poses, as Drake model directives (`add_model` with
+    # `default_free_body_pose` and `default_joint_positions`, `add_weld`, ...). Files are
+    # `package://primitives/...` URLs or paths relative to the scenario file.
+    directives: list[ModelDirective] = dc.field(default_factory=list)
+    # The MultibodyPlant's time step and contact model.
+    plant_config: MultibodyPlantConfig = dc.field(
+        default_factory=lambda: MultibodyPlantConfig(
+            time_step=0.002,
+            contact_model="hydroelastic_with_fallback",
+            discrete_contact_approximation="sap",
+        )
+    )
+    # The arm driver: how `abb.position` commands reach the arm.
+    arm_driver: ArmDriverConfig = dc.field(default_factory=SimAbbDriver)
+    # The pose source: how `<body>.pose_measured` is produced.
+    pose_source: PoseSourceConfig = dc.field(default_factory=SimOptiTrack)
+    # What the controller does.
+    task: TaskConfig = dc.field(default_factory=StraightPull)
+    # Simulated seconds to run at most; the run also ends 0.5 s after the task is done.
+    simulation_duration: float = 20.0
+    # The simulator's integrator settings (the plant is discrete, so these rarely matter).
+    simulator_config: SimulatorConfig = dc.field(
+        default_factory=lambda: SimulatorConfig(target_realtime_rate=0.0)
+    )
+    # Meshcat visualization: what to draw, and how often.
+    visualization: VisualizationConfig = dc.field(default_factory=VisualizationConfig)
+
+
+class ScenarioError(ValueError):
+    """A scenario file is malformed; the message is one line naming file and field."""
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Loads `path` (and its chain of `base` files) into a checked Scenario."""
+    path = Path(path)
+    scenario = _load_chain(path.resolve(), seen=())
+    if not scenario.name:
+        scenario.name = path.stem
+    _resolve_model_files(scenario, path)
+    return scenario
+
+
+def dump_scenario(scenario: Scenario) -> str:
+    """The fully resolved scenario as YAML (what a run folder stores)."""
+    return yaml_dump_typed(scenario)
+
+
+def _load_chain(path: Path, seen: tuple[Path, ...]) -> Scenario:
+    if path in seen:
+        raise ScenarioError(f"{path}: base: the chain of base files loops back to this file")
+    try:
+        text = path.read_text()
+    except OSError as e:
+        raise ScenarioError(f"{path}: cannot read the scenario file ({e.strerror})") from None
+    node = _checked_node(path, text)
+    base = _base_of(node)
+    defaults = Scenario()
+    if base:
+        base_path = (path.parent / base).resolve()
+        if not base_path.is_file():
+            raise ScenarioError(f"{path}: base: no such scenario file '{base}'")
+        defaults = _load_chain(base_path, (*seen, path))
+    data = yaml.serialize(node) if node is not None else text
+    try:
+        scenario = yaml_load_typed(schema=Scenario, data=data, defaults=defaults)
+    except Exception as e:  # noqa: BLE001 - Drake raises RuntimeError/ValueError/TypeError.
+        message = " ".join(str(e).split())
+        raise ScenarioError(f"{path}: {message}") from None
+    scenario.base = base
+    return scenario
+
+
+def _checked_node(path: Path, text: str) -> yaml.Node | None:
+    try:
+        node = compose(text)
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None)
+        where = f":{mark.line + 1}" if mark else ""
+        raise ScenarioError(f"{path}{where}: not valid YAML ({getattr(e, 'problem', e)})") from None
+    if node is None:
+        return None
+    try:
+        check_node(node, Scenario, "")
+    except SchemaError as e:
+        raise ScenarioError(f"{path}:{e.line}: {e.field}: {e.message}") from None
+    return node
+
+
+def _base_of(node: yaml.Node | None) -> str:
+    if node is None:
+        return ""
+    for key, value in node.value:
+        if key.value == "base":
+            return value.value
+    return ""
+
+
+def _resolve_model_files(scenario: Scenario, path: Path) -> None:
+    """Checks that every model file exists; makes relative paths absolute."""
+    package_map = PackageMap.MakeEmpty()  # drake_models would need the network.
+    package_map.Add(PACKAGE_NAME, str(models_dir()))
+    for i, directive in enumerate(scenario.directives):
+        for kind in ("add_model", "add_directives"):
+            item = getattr(directive, kind)
+            if item is None:
+                continue
+            field = f"directives[{i}].{kind}.file"
+            item.file = _resolve_file(item.file, path, package_map, field)
+
+
+def _resolve_file(url: str, path: Path, package_map: PackageMap, field: str) -> str:
+    if url.startswith("package://"):
+        package, _, rest = url[len("package://"):].partition("/")
+        if not package_map.Contains(package):
+            raise ScenarioError(
+                f"{path}: {field}: unknown package '{package}' in '{url}'; "
+                f"expected package://{PACKAGE_NAME}/..."
+            )
+        resolved = Path(package_map.GetPath(package)) / rest
+    elif url.startswith("file://"):
+        resolved = Path(url[len("file://"):])
+    else:
+        resolved = (path.parent / url).resolve()
+        url = f"file://{resolved}"
+    if not resolved.is_file():
+        raise ScenarioError(f"{path}: {field}: no such model file '{url}'")
+    return url
