@@ -84,7 +84,7 @@ def run_scenario(
     handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(name)s: %(message)s"))
     root = logging.getLogger()
     root_level = root.level
-    root.setLevel(min(root_level, logging.INFO) if root_level else logging.INFO)
+    root.setLevel(min(root_level, logging.INFO))  # NOTSET (0) already passes everything.
     root.addHandler(handler)
     try:
         (folder / "scenario.yaml").write_text(dump_scenario(scenario))
