@@ -1,0 +1,132 @@
+"""Planning convergent pulls to a target pose (thesis section 2.5.3): a Dubins CSC path
+initialises the control-limited DDP of `ddp.py`, once per candidate contact point, and
+the lowest-cost plan that stays in the workspace wins (section 2.6.2).
+
+Poses are planar (x, y, yaw) of the body frame in the world. A contact model holds the
+contact point and the centre of pressure in the body frame and the Fourier fits of the
+angular-velocity bounds at that contact (`fourier.py`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from planning.pulling.ddp import BoundModel, PullCost, PullDynamics, optimize_pull
+from planning.pulling.dubins import discretize, shortest_csc
+
+
+@dataclass(frozen=True)
+class ContactModel:
+    """What the planner knows about pulling a body at one contact point."""
+
+    contact: np.ndarray  # (2,) contact point in the body frame
+    cop: np.ndarray  # (2,) centre of pressure in the body frame
+    upper: BoundModel  # alpha-hat(deviation)
+    lower: BoundModel  # beta-hat(deviation)
+
+    @property
+    def cop_angle(self) -> float:
+        """Angle, in the body frame, of the vector from the contact point to the cop."""
+        d = np.asarray(self.cop, float) - np.asarray(self.contact, float)
+        return math.atan2(d[1], d[0])
+
+    def contact_in_world(self, pose: np.ndarray) -> np.ndarray:
+        x, y, yaw = pose
+        c, s = math.cos(yaw), math.sin(yaw)
+        px, py = self.contact
+        return np.array([x + c * px - s * py, y + s * px + c * py])
+
+    def pose_from_contact(self, point: np.ndarray, theta: float) -> np.ndarray:
+        """The body pose whose contact lies at `point` with orientation theta (the world
+        angle of contact -> cop)."""
+        yaw = theta - self.cop_angle
+        c, s = math.cos(yaw), math.sin(yaw)
+        px, py = self.contact
+        return np.array([point[0] - (c * px - s * py), point[1] - (s * px + c * py), yaw])
+
+
+@dataclass(frozen=True)
+class PlannerSettings:
+    """Settings of the pulling planner (thesis weights in `PullCost`)."""
+
+    segments: int = 20  # N straight pulls
+    turning_radius: float = 0.1  # of the Dubins initialisation, metres
+    max_step_factor: float = 1.5  # d_i <= factor * (Dubins length / N)
+    iterations: int = 300
+    cost: PullCost = PullCost()
+
+
+@dataclass(frozen=True)
+class PullPlan:
+    """A planned pull at one contact point."""
+
+    contact_index: int
+    waypoints: np.ndarray  # (N+1, 2) the contact point's path in the world
+    states: np.ndarray  # (N+1, 5) [x, y, u, l, h] along it
+    cost: float
+    in_workspace: bool
+
+    @property
+    def yaw_bounds(self) -> tuple[float, float]:
+        """(lower, upper) bounds on the final theta, world angle of contact -> cop."""
+        return float(self.states[-1, 3]), float(self.states[-1, 2])
+
+    @property
+    def length(self) -> float:
+        return float(self.states[-1, 4])
+
+
+def _nearest_turn(angle: float, reference: float) -> float:
+    """angle + 2 pi k closest to reference."""
+    return angle + 2.0 * math.pi * round((reference - angle) / (2.0 * math.pi))
+
+
+def plan_pull(
+    model: ContactModel, start: np.ndarray, goal: np.ndarray,
+    settings: PlannerSettings = PlannerSettings(), contact_index: int = 0,
+    workspace: tuple[float, float, float, float] | None = None,
+) -> PullPlan:
+    """Plans pulls at `model`'s contact taking the body from pose `start` to `goal`.
+    `workspace` = (x_min, x_max, y_min, y_max) bounds the contact point's path."""
+    theta0 = float(start[2]) + model.cop_angle
+    theta_goal = float(goal[2]) + model.cop_angle
+    p0, p1 = model.contact_in_world(start), model.contact_in_world(goal)
+    # At the stable configuration the cop trails the contact: heading = theta - pi.
+    path = shortest_csc(np.append(p0, theta0 - math.pi), np.append(p1, theta_goal - math.pi),
+                        settings.turning_radius)
+    _, controls = discretize(path, settings.segments)
+    controls[:, 1] = controls[:, 1] - controls[0, 1] + _nearest_turn(controls[0, 1],
+                                                                       theta0 - math.pi)
+    target_theta = _nearest_turn(theta_goal, controls[-1, 1] + math.pi)
+    step = max(path.length / settings.segments, 1e-4)
+    lower = np.array([0.0, -2.0 * math.pi])
+    upper = np.array([settings.max_step_factor * step, 2.0 * math.pi])
+    if np.any(controls[:, 1] < lower[1]) or np.any(controls[:, 1] > upper[1]):
+        shift = 2.0 * math.pi * round(float(np.mean(controls[:, 1])) / (2.0 * math.pi))
+        controls[:, 1] -= shift
+        target_theta -= shift
+        theta0 -= shift
+    x0 = np.array([p0[0], p0[1], theta0, theta0, 0.0])
+    target = np.array([p1[0], p1[1], target_theta, target_theta])
+    result = optimize_pull(PullDynamics(model.upper, model.lower), settings.cost, x0, controls,
+                           target, lower, upper, settings.iterations)
+    waypoints = result.states[:, :2]
+    inside = workspace is None or bool(np.all(
+        (waypoints[:, 0] >= workspace[0]) & (waypoints[:, 0] <= workspace[1])
+        & (waypoints[:, 1] >= workspace[2]) & (waypoints[:, 1] <= workspace[3])))
+    return PullPlan(contact_index, waypoints, result.states, result.cost, inside)
+
+
+def plan_best_pull(
+    models: list[ContactModel], start: np.ndarray, goal: np.ndarray,
+    settings: PlannerSettings = PlannerSettings(),
+    workspace: tuple[float, float, float, float] | None = None,
+) -> PullPlan | None:
+    """The lowest-cost plan over the contact points that stays in the workspace, or None
+    when every plan leaves it (section 2.6.2: such trials are discarded)."""
+    plans = [plan_pull(m, start, goal, settings, i, workspace) for i, m in enumerate(models)]
+    feasible = [p for p in plans if p.in_workspace]
+    return min(feasible, key=lambda p: p.cost) if feasible else None
