@@ -3,6 +3,7 @@
     runs/<time>-<scenario>/
         scenario.yaml   the fully resolved scenario
         metrics.json    final poses, errors to the goal, pose-source counts, wall time
+        trajectory.csv  true planar poses of the tracked bodies and the finger tip over time
         replay.html     Meshcat's self-contained replay of the whole run
         run.log         the log of the run
 """
@@ -24,15 +25,16 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from tqdm import tqdm
 
 from hardware.pose_source import planar_pose
-from systems.pulling_diagram import PullingDiagram, build_pulling_diagram
+from systems.pulling_diagram import TIP_FRAME, PullingDiagram, build_pulling_diagram
 from systems.scenario import Scenario, dump_scenario
 
 log = logging.getLogger(__name__)
 
 # After the task's plan ends, the simulation runs this much longer (s), to settle.
 SETTLE_TIME = 0.5
-# Simulated seconds between progress updates (and checks for the end of the task).
-CHUNK = 0.1
+# Simulated seconds between progress updates, trajectory samples and checks for the end of
+# the task.
+CHUNK = 0.05
 
 
 @dc.dataclass
@@ -115,8 +117,9 @@ def _simulate(scenario: Scenario, folder: Path, meshcat: Meshcat | None, progres
         meshcat.StartRecording()
     log.info("simulating '%s' for at most %.1f s", scenario.name, scenario.simulation_duration)
     simulator.Initialize()
-    _advance(simulator, built, scenario.simulation_duration, progress)
+    trajectory = _advance(simulator, built, scenario.simulation_duration, progress)
     wall = time.perf_counter() - wall_start
+    _write_trajectory(folder / "trajectory.csv", built, trajectory)
     if meshcat is not None:
         meshcat.StopRecording()
         meshcat.PublishRecording()
@@ -124,8 +127,12 @@ def _simulate(scenario: Scenario, folder: Path, meshcat: Meshcat | None, progres
     return _metrics(scenario, built, root, initial, wall)
 
 
-def _advance(simulator: Simulator, built: PullingDiagram, duration: float, progress: bool) -> None:
+def _advance(
+    simulator: Simulator, built: PullingDiagram, duration: float, progress: bool
+) -> list[list[float]]:
+    """Simulates until `duration` or the end of the task; returns trajectory samples."""
     root = simulator.get_context()
+    samples = [_sample(built, root)]
     controller_context = built.controller.GetMyContextFromRoot(root)
     bar = tqdm(
         total=duration, disable=not progress, leave=False,
@@ -136,11 +143,33 @@ def _advance(simulator: Simulator, built: PullingDiagram, duration: float, progr
         t = min(duration, t + CHUNK)
         simulator.AdvanceTo(t)
         bar.update(t - bar.n)
+        samples.append(_sample(built, root))
         plan = built.controller.plan(controller_context)
         if plan is not None and t >= plan.end_time + SETTLE_TIME:
             break
     bar.close()
     log.info("stopped at t = %.2f s", root.get_time())
+    return samples
+
+
+def _sample(built: PullingDiagram, root) -> list[float]:
+    """[t, (x, y, yaw) of each tracked body, finger tip x, y, z]."""
+    plant = built.station.plant
+    context = plant.GetMyContextFromRoot(root)
+    row = [root.get_time()]
+    for pose in _true_poses(built, root).values():
+        row.extend(planar_pose(pose))
+    tip = plant.GetFrameByName(TIP_FRAME, built.station.arm).CalcPoseInWorld(context)
+    return row + list(tip.translation())
+
+
+def _write_trajectory(path: Path, built: PullingDiagram, samples: list[list[float]]) -> None:
+    names = ["t"]
+    for body in built.station.pose_source_bodies:
+        names += [f"{body}.x", f"{body}.y", f"{body}.yaw"]
+    names += ["finger_tip.x", "finger_tip.y", "finger_tip.z"]
+    np.savetxt(path, np.array(samples), delimiter=",", header=",".join(names), comments="",
+               fmt="%.9g")
 
 
 def _true_poses(built: PullingDiagram, root) -> dict[str, RigidTransform]:

@@ -20,8 +20,10 @@ from pydrake.visualization import VisualizationConfig
 
 from hardware.arm_driver import ArmDriverConfig, SimAbbDriver
 from hardware.pose_source import PoseSourceConfig, SimOptiTrack
+from systems.errors import ScenarioError
 from systems.models import PACKAGE_NAME, models_dir
 from systems.pull_controller import StraightPull
+from systems.support import SupportPads
 from systems.yaml_schema import SchemaError, check_node, compose
 
 SCENARIOS_DIR = Path(__file__).resolve().parent.parent / "scenarios"
@@ -58,6 +60,9 @@ class Scenario:
     pose_source: PoseSourceConfig = dc.field(default_factory=SimOptiTrack)
     # What the controller does.
     task: TaskConfig = dc.field(default_factory=StraightPull)
+    # Pads that make a body bear on the table at a few random places (its true pressure
+    # distribution); empty: bodies lie on their own collision geometry.
+    support_pads: list[SupportPads] = dc.field(default_factory=list)
     # Simulated seconds to run at most; the run also ends 0.5 s after the task is done.
     simulation_duration: float = 20.0
     # The simulator's integrator settings (the plant is discrete, so these rarely matter).
@@ -66,10 +71,6 @@ class Scenario:
     )
     # Meshcat visualization: what to draw, and how often.
     visualization: VisualizationConfig = dc.field(default_factory=VisualizationConfig)
-
-
-class ScenarioError(ValueError):
-    """A scenario file is malformed; the message is one line naming file and field."""
 
 
 def load_scenario(path: str | Path) -> Scenario:

@@ -22,6 +22,7 @@ from hardware.arm_driver import ARM_PORT_PREFIX, apply_arm_driver_config, prepar
 from hardware.pose_source import SimulatedOptiTrack, apply_pose_source_config
 from systems.models import configure_parser
 from systems.scenario import Scenario, ScenarioError
+from systems.support import add_support_pads
 
 
 @dc.dataclass
@@ -52,6 +53,13 @@ def build_world(
             f"arm_driver.model_name: no model named '{scenario.arm_driver.model_name}' "
             "in the directives"
         )
+    for config in scenario.support_pads:
+        add_support_pads(plant, scene_graph, config)
+        # Lift the (free) body onto its pads, so that it starts resting on them.
+        body = plant.GetBodyByName(config.body)
+        X_WB = plant.GetDefaultFloatingBaseBodyPose(body)
+        X_WB.set_translation(X_WB.translation() + [0.0, 0.0, config.protrusion])
+        plant.SetDefaultFloatingBaseBodyPose(body, X_WB)
     arm = prepare_sim_arm(plant, scenario.arm_driver)
     plant.Finalize()
     return plant, scene_graph, arm

@@ -32,8 +32,12 @@ def short_run(tmp_path_factory):
 
 def test_run_folder_has_every_file(short_run):
     assert short_run.name.endswith("-short")
-    for name in ("scenario.yaml", "metrics.json", "replay.html", "run.log"):
+    for name in ("scenario.yaml", "metrics.json", "replay.html", "run.log", "trajectory.csv"):
         assert (short_run / name).stat().st_size > 0, name
+    trajectory = np.genfromtxt(short_run / "trajectory.csv", delimiter=",", names=True)
+    assert trajectory.dtype.names[:4] == ("t", "rectanglex", "rectangley", "rectangleyaw")
+    assert np.all(np.diff(trajectory["t"]) > 0)
+    assert trajectory["finger_tipz"].min() < 0.3325 + 0.005  # the tip went into the hole
     assert load_scenario(short_run / "scenario.yaml").task.distance == PULL
     assert "simulating 'short'" in (short_run / "run.log").read_text()
 
