@@ -1,0 +1,81 @@
+"""Face lattice of a polyhedral cone {x : A x >= 0} by the convex-hull method (Algorithm 4).
+
+Pipeline of section 4.5.1: interior point (4.18), projection onto the null space of the rows
+that are always tight, rank reduction, polar cross-section, affine projection, Qhull, face
+lattice (Kaibel-Pfetsch). The faces of the cone are the contacting/separating modes (Thm 4.1).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from planning.geometry.hull import convex_hull_facets
+from planning.geometry.interior import cone_relative_interior
+from planning.geometry.lattice import face_lattice
+from planning.geometry.linalg import DEFAULT_TOL, as_matrix, normalize_rows, null_space, row_space
+from planning.geometry.polar import cone_cross_section, facet_rays
+
+
+@dataclass(frozen=True)
+class ConeFaces:
+    """Faces of {x : A x >= 0}: ``tight[j, i]`` when row i is zero on face j.
+
+    ``dims[j]``: dimension of face j; ``samples[j]``: a point of its relative interior;
+    ``covers``: (k, 2) (lower, upper) pairs of the Hasse diagram. Face 0 is the smallest face.
+    """
+
+    tight: np.ndarray
+    dims: np.ndarray
+    samples: np.ndarray
+    covers: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.dims.shape[0])
+
+
+def _single_face(n: int, d: int, k: int) -> ConeFaces:
+    return ConeFaces(
+        np.ones((1, n), dtype=bool), np.array([k]), np.zeros((1, d)), np.zeros((0, 2), np.int64)
+    )
+
+
+def cone_faces(a: np.ndarray, tol: float = DEFAULT_TOL) -> ConeFaces:
+    """All faces of the cone {x : A x >= 0} (Theorem 4.1; degenerate cones included).
+
+    Zero rows and implicit equalities (rows zero on the whole cone) are tight on every face;
+    the lineality space is factored out before the hull, so the cross-section is a polytope.
+    """
+    a = as_matrix(a, "A")
+    n, d = a.shape
+    unit, zero = normalize_rows(a, tol)
+    implicit = zero.copy()
+    r_full, imp = cone_relative_interior(unit[~zero], tol)
+    implicit[np.flatnonzero(~zero)[imp]] = True
+    k_basis = null_space(unit[implicit], d, tol)
+    free = np.flatnonzero(~implicit)
+    if free.size == 0:
+        return _single_face(n, d, k_basis.shape[1])
+    b = unit[free] @ k_basis
+    r_basis = row_space(b, b.shape[1], tol)
+    q = k_basis @ r_basis
+    c = b @ r_basis
+    r = q.T @ r_full
+    lineality = k_basis.shape[1] - r_basis.shape[1]
+    coords, basis, _ = cone_cross_section(c, r, tol)
+    hull = convex_hull_facets(coords, tol) if coords.shape[1] else None
+    incidence = hull.incidence if hull else np.zeros((free.size, 0), dtype=bool)
+    dim = hull.dimension if hull else 0
+    lattice = face_lattice(incidence, dim)
+    tight = np.tile(implicit, (len(lattice), 1))
+    tight[:, free] = lattice.points
+    dims = lineality + r_basis.shape[1] - 1 - lattice.dims
+    on_facet = lattice.points.astype(np.float64) @ (~incidence) == 0
+    samples = np.zeros((len(lattice), c.shape[1]))
+    if hull is not None and incidence.shape[1]:
+        rays = facet_rays(hull.ambient_equations(), basis, r)
+        samples = on_facet.astype(np.float64) @ rays
+    samples[-1] = r / np.linalg.norm(r)
+    samples[0] = 0.0
+    return ConeFaces(tight, dims, samples @ q.T, lattice.covers[:, ::-1].copy())

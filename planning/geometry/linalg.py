@@ -1,0 +1,92 @@
+"""Linear-algebra helpers of thesis section 4.5.1: null-space and row-space projection, rank.
+
+All tolerances are absolute on unit-normalised rows (the thesis' epsilon in Algorithm 6).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+DEFAULT_TOL = 1e-9
+
+
+def as_matrix(a: np.ndarray, name: str, columns: int | None = None) -> np.ndarray:
+    """Return ``a`` as a finite float 2-D array, raising ValueError naming ``name`` otherwise."""
+    m = np.asarray(a, dtype=float)
+    if m.ndim != 2:
+        raise ValueError(f"{name} must be a 2-D array, got shape {m.shape}")
+    if columns is not None and m.shape[1] != columns:
+        raise ValueError(f"{name} must have {columns} columns, got shape {m.shape}")
+    if not np.all(np.isfinite(m)):
+        raise ValueError(f"{name} contains NaN or infinite entries")
+    return m
+
+
+def normalize_rows(a: np.ndarray, tol: float = DEFAULT_TOL) -> tuple[np.ndarray, np.ndarray]:
+    """Scale each row to unit length (matroid operation E2); rows shorter than ``tol`` become 0.
+
+    Returns the scaled rows and a boolean mask of the rows that were zero.
+    """
+    norms = np.linalg.norm(a, axis=1)
+    zero = norms <= tol
+    scale = np.where(zero, 0.0, 1.0 / np.where(zero, 1.0, norms))
+    return a * scale[:, None], zero
+
+
+def _svd_rank(s: np.ndarray, tol: float) -> int:
+    if s.size == 0:
+        return 0
+    return int(np.count_nonzero(s > tol * max(1.0, float(s[0]))))
+
+
+def rank(a: np.ndarray, tol: float = DEFAULT_TOL) -> int:
+    """Numerical rank of ``a`` (singular values above ``tol`` times max(1, sigma_max))."""
+    if a.size == 0:
+        return 0
+    return _svd_rank(np.linalg.svd(a, compute_uv=False), tol)
+
+
+def null_space(a: np.ndarray, dim: int | None = None, tol: float = DEFAULT_TOL) -> np.ndarray:
+    """Orthonormal basis (columns) of the null space of ``a`` (``NULL(A_c)`` in section 4.5.1).
+
+    ``dim`` is the ambient dimension, needed when ``a`` has no rows.
+    """
+    d = a.shape[1] if dim is None else dim
+    if a.shape[0] == 0:
+        return np.eye(d)
+    _, s, vt = np.linalg.svd(a, full_matrices=True)
+    return vt[_svd_rank(s, tol):].T.copy()
+
+
+def row_space(a: np.ndarray, dim: int | None = None, tol: float = DEFAULT_TOL) -> np.ndarray:
+    """Orthonormal basis (columns) of the row space of ``a`` (the ``Row-Space`` of Algorithm 6)."""
+    d = a.shape[1] if dim is None else dim
+    if a.shape[0] == 0:
+        return np.zeros((d, 0))
+    _, s, vt = np.linalg.svd(a, full_matrices=False)
+    return vt[:_svd_rank(s, tol)].T.copy()
+
+
+def project_to_null_space(
+    rows: np.ndarray, constraints: np.ndarray, tol: float = DEFAULT_TOL
+) -> tuple[np.ndarray, np.ndarray]:
+    """Express ``rows`` on the null space of ``constraints``: returns (rows @ K, K).
+
+    This is ``Project-To-NullSpace`` of Algorithm 4 and step 2 of Algorithm 6: a velocity
+    x = K z keeps every constraint row at zero, and ``rows @ K`` acts on z.
+    """
+    k = null_space(constraints, rows.shape[1], tol)
+    return rows @ k, k
+
+
+def affine_hull_coordinates(
+    points: np.ndarray, tol: float = DEFAULT_TOL
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Coordinates of ``points`` (rows) in their affine hull (``Project-To-Affine-Subspace``).
+
+    Returns (coords, origin, basis) with points ~= origin + coords @ basis.T, where basis has
+    orthonormal columns spanning aff(points) - origin.
+    """
+    origin = points.mean(axis=0)
+    basis = row_space(points - origin, points.shape[1], tol)
+    return (points - origin) @ basis, origin, basis

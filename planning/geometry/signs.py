@@ -1,0 +1,34 @@
+"""Fast exact operations on sign-vector rows (entries in {-1, 0, 1, 2}): packing, unique, sort."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def pack_signs(signs: np.ndarray) -> np.ndarray:
+    """Pack rows of small integers (-1..2) into uint64 words, 2 bits each, first entry most
+    significant, so that comparing word rows lexicographically compares the sign rows."""
+    s = np.asarray(signs).reshape(signs.shape[0], -1).astype(np.uint64) + np.uint64(1)
+    m = s.shape[1]
+    words = max(1, -(-m // 32))
+    pad = np.zeros((s.shape[0], words * 32 - m), dtype=np.uint64)
+    s = np.hstack([s, pad]).reshape(s.shape[0], words, 32)
+    shifts = np.uint64(2) * np.arange(31, -1, -1, dtype=np.uint64)
+    return np.bitwise_or.reduce(s << shifts, axis=2)
+
+
+def lexsort_rows(signs: np.ndarray) -> np.ndarray:
+    """Permutation sorting the sign rows lexicographically."""
+    words = pack_signs(signs)
+    return np.lexsort(words.T[::-1]) if words.shape[1] > 1 else np.argsort(words[:, 0],
+                                                                              kind="stable")
+
+
+def unique_rows(signs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(first index of each distinct row, inverse labels), like np.unique(axis=0) but faster."""
+    words = pack_signs(signs)
+    if words.shape[1] == 1:
+        _, first, inverse = np.unique(words[:, 0], return_index=True, return_inverse=True)
+        return first, inverse.ravel()
+    _, first, inverse = np.unique(words, axis=0, return_index=True, return_inverse=True)
+    return first, inverse.ravel()
