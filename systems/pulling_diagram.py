@@ -1,9 +1,9 @@
 """The Diagram of a pulling scenario: the station, and a controller that connects only to
 the station's contract ports (so the same controller drives the simulated or real arm).
 
-    StraightPullController --X_WE_desired--> DifferentialInverseKinematicsIntegrator
+    PullController --X_WE_desired--> DifferentialInverseKinematicsIntegrator
         --joint_positions--> station `abb.position`
-    station `<body>.pose_measured`, `abb.position_measured` --> StraightPullController
+    station `<body>.pose_measured`, `abb.position_measured` --> PullController
 """
 
 from __future__ import annotations
@@ -21,7 +21,13 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import Context, Diagram, DiagramBuilder
 
 from systems.models import configure_parser
-from systems.pull_controller import StraightPullController, check_straight_pull
+from systems.pull_controller import (
+    PathPlanner,
+    PullController,
+    StraightPull,
+    check_finger_motion,
+    straight_path,
+)
 from systems.scenario import Scenario, ScenarioError
 from systems.station import Station, build_station
 
@@ -35,7 +41,7 @@ class PullingDiagram:
 
     diagram: Diagram
     station: Station
-    controller: StraightPullController
+    controller: PullController
     ik: DifferentialInverseKinematicsIntegrator
     controller_plant: MultibodyPlant
 
@@ -76,11 +82,19 @@ def hole_in_body(station: Station, body_name: str, hole: str) -> np.ndarray:
     return frame.CalcPose(context, body.body_frame()).translation()
 
 
+def make_path_planner(scenario: Scenario, station: Station) -> PathPlanner:
+    """The path planner of the scenario's task."""
+    task = scenario.task
+    if isinstance(task, StraightPull):
+        return straight_path(task, hole_in_body(station, task.body, task.hole))
+    raise ScenarioError(f"task: no path planner for {type(task).__name__}")
+
+
 def build_pulling_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> PullingDiagram:
     """Builds station, differential IK and pulling controller for `scenario`."""
     task = scenario.task
     try:
-        check_straight_pull(task)
+        check_finger_motion(task)
     except ValueError as e:
         raise ScenarioError(str(e)) from None
     if task.body not in scenario.pose_source.bodies:
@@ -100,9 +114,9 @@ def build_pulling_diagram(scenario: Scenario, meshcat: Meshcat | None = None) ->
         "differential_ik",
         DifferentialInverseKinematicsIntegrator(robot, robot.world_frame(), tip, IK_PERIOD, params),
     )
-    p_BH = hole_in_body(station, task.body, task.hole)
     controller = builder.AddNamedSystem(
-        "pull_controller", StraightPullController(task, robot, TIP_FRAME, p_BH)
+        "pull_controller",
+        PullController(task, make_path_planner(scenario, station), robot, TIP_FRAME),
     )
     builder.Connect(
         station.diagram.GetOutputPort(f"{task.body}.pose_measured"),

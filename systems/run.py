@@ -25,6 +25,7 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from tqdm import tqdm
 
 from hardware.pose_source import planar_pose
+from systems.pull_controller import CartesianPlan, NoPath
 from systems.pulling_diagram import TIP_FRAME, PullingDiagram, build_pulling_diagram
 from systems.scenario import Scenario, dump_scenario
 
@@ -145,7 +146,10 @@ def _advance(
         bar.update(t - bar.n)
         samples.append(_sample(built, root))
         plan = built.controller.plan(controller_context)
-        if plan is not None and t >= plan.end_time + SETTLE_TIME:
+        if isinstance(plan, NoPath):
+            log.warning("no path: %s", plan.reason)
+            break
+        if isinstance(plan, CartesianPlan) and t >= plan.end_time + SETTLE_TIME:
             break
     bar.close()
     log.info("stopped at t = %.2f s", root.get_time())
@@ -213,27 +217,37 @@ def _metrics(scenario: Scenario, built: PullingDiagram, root, initial: dict, wal
 def _task_metrics(scenario, built: PullingDiagram, root, initial: dict, final: dict) -> dict:
     task = scenario.task
     plan = built.controller.plan(built.controller.GetMyContextFromRoot(root))
-    direction = np.array([math.cos(math.radians(task.direction_deg)),
-                          math.sin(math.radians(task.direction_deg))])
-    moved = final[task.body].translation()[:2] - initial[task.body].translation()[:2]
-    p_BH = built.controller.hole_in_body
-    hole_moved = (final[task.body] @ p_BH)[:2] - (initial[task.body] @ p_BH)[:2]
-    result = {
-        "type": type(task).__name__,
-        "planned": plan is not None,
-        "completed": plan is not None and root.get_time() >= plan.end_time,
-        "commanded_distance": task.distance,
-        "hole_displacement_along_pull": float(hole_moved @ direction),
-        "body_displacement_along_pull": float(moved @ direction),
-        "body_displacement_across_pull": float(direction[0] * moved[1] - direction[1] * moved[0]),
-    }
+    result = {"type": type(task).__name__, "planned": isinstance(plan, CartesianPlan)}
+    if isinstance(plan, NoPath):
+        result["reason"] = plan.reason
+    if isinstance(plan, CartesianPlan):
+        path = plan.path
+        chord = path.points[-1] - path.points[0]
+        direction = chord / max(np.linalg.norm(chord), 1e-12)
+        moved = final[task.body].translation()[:2] - initial[task.body].translation()[:2]
+        hole_moved = (final[task.body] @ path.p_BH)[:2] - (initial[task.body] @ path.p_BH)[:2]
+        result.update({
+            "completed": root.get_time() >= plan.end_time,
+            "hole": path.hole,
+            "path_length": float(np.sum(np.linalg.norm(np.diff(path.points, axis=0), axis=1))),
+            "hole_displacement_along_pull": float(hole_moved @ direction),
+            "body_displacement_along_pull": float(moved @ direction),
+            "body_displacement_across_pull": float(
+                direction[0] * moved[1] - direction[1] * moved[0]),
+            **path.notes,
+        })
     if task.goal:
-        x, y, yaw = planar_pose(final[task.body])
-        gx, gy, gyaw = task.goal
-        error = math.remainder(math.degrees(yaw) - gyaw, 360.0)
-        result["goal"] = {"x": gx, "y": gy, "yaw_deg": gyaw}
-        result["goal_error"] = {
-            "position_m": math.hypot(x - gx, y - gy),
-            "orientation_deg": abs(error),
-        }
+        result.update(_goal_error(final[task.body], task.goal))
     return result
+
+
+def _goal_error(X_WB: RigidTransform, goal: list[float]) -> dict:
+    x, y, yaw = planar_pose(X_WB)
+    gx, gy, gyaw = goal
+    return {
+        "goal": {"x": gx, "y": gy, "yaw_deg": gyaw},
+        "goal_error": {
+            "position_m": math.hypot(x - gx, y - gy),
+            "orientation_deg": abs(math.remainder(math.degrees(yaw) - gyaw, 360.0)),
+        },
+    }

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from systems.cli import main
-from systems.pull_controller import StraightPull, plan_straight_pull
+from systems.pull_controller import StraightPull, plan_tip_motion, straight_path
 from systems.scenario import load_scenario
 from tests.replay import position_tracks
 
@@ -49,6 +49,7 @@ def test_pull_moves_the_rectangle_by_the_commanded_distance(short_run):
     # The finger drags the hole's edge: the hole travels the pull minus the clearance
     # between the finger and the hole (under 3 mm), never more.
     assert PULL - 0.004 < task["hole_displacement_along_pull"] < PULL + 0.001
+    assert task["hole"] == "hole_0" and task["path_length"] == pytest.approx(PULL)
     assert task["body_displacement_along_pull"] > 0.5 * PULL
     final = metrics["bodies"]["rectangle"]["final_pose"]
     assert final["z"] == pytest.approx(0.335675, abs=5e-4)  # still lying on the table
@@ -78,8 +79,12 @@ def test_replay_contains_the_recorded_animation(short_run):
 
 def test_plan_waypoints_and_speeds():
     task = StraightPull(direction_deg=30.0, distance=0.1, speed=0.025)
-    plan = plan_straight_pull(task, 1.0, np.array([0.5, 0.0, 0.4]), np.array([0.6, 0.1]), 0.1)
+    from pydrake.math import RigidTransform
+
+    path = straight_path(task, np.array([0.01, 0.02, 0.0]))(RigidTransform([0.59, 0.08, 0.3]))
+    plan = plan_tip_motion(task, 1.0, np.array([0.5, 0.0, 0.4]), path, 0.1)
     assert plan.phases == ("approach", "lower", "pull", "raise")
+    assert plan.pull_window == (plan.times[2], plan.times[3])
     np.testing.assert_allclose(plan.points[1], [0.6, 0.1, 0.370])
     np.testing.assert_allclose(plan.points[2], [0.6, 0.1, 0.335])
     d = 0.1 * np.array([math.cos(math.pi / 6), math.sin(math.pi / 6)])

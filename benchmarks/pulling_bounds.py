@@ -1,0 +1,160 @@
+"""Table 2.1 of the thesis: distance-to-convergence of the angular-velocity bounds.
+
+    python benchmarks/pulling_bounds.py [--quick] [--full-sweep] [--seed S]
+
+Protocol (section 2.6.1 and the authors' published code, see the project's facts file): centre of
+pressure at 2/3 centroid + 1/3 contact; the bounds sampled at the deviations linspace(-pi, pi, 201);
+from 90 degrees, d rho / ds = bound(rho) (linear interpolation of the samples) is integrated until
+rho is within 1 degree of stable. Only the samples in [0, pi/2] enter that integral, so by default
+only those 51 are computed (--full-sweep computes all 201; the distances are identical).
+Sets: the 11 MIT objects, 10 contact points evenly spaced by arc length on each boundary (grid step
+4 mm; the thesis' MIT row omitted `butter`, so the 10-object row is the comparable one), and 30
+random bipods, tripods and quadrapods each (2 mm, contact at the centre of foot 1); Peshkin: the
+smallest disk about the centre of pressure enclosing the object, 5 mm. Exact-50: U = 2 / N.
+Writes benchmarks/results/pulling_bounds.json (metres).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from planning.pulling.convergence import deviation_grid, distance_to_convergence
+from planning.pulling.discretize import discretize
+from planning.pulling.mit import contact_points, load_mit_objects
+from planning.pulling.npods import random_npod
+from planning.pulling.peshkin import peshkin_points
+from planning.pulling.regions import Region
+from planning.pulling.sweep import bound_sweep
+
+RESULTS = Path(__file__).resolve().parent / "results" / "pulling_bounds.json"
+BOUNDS = ("exact", "exact-50", "peshkin")
+# Thesis Table 2.1 (line ~450 of the thesis text): (upper mean, std), (lower mean, std).
+THESIS = {
+    ("MIT", "exact"): ((0.670, 0.141), (0.172, 0.047)),
+    ("MIT", "exact-50"): ((0.362, 0.073), (0.243, 0.053)),
+    ("MIT", "peshkin"): ((1.354, 0.501), (0.162, 0.041)),
+    ("Bipod", "exact"): ((0.762, 0.210), (0.516, 0.218)),
+    ("Bipod", "exact-50"): ((0.692, 0.213), (0.574, 0.216)),
+    ("Bipod", "peshkin"): ((0.899, 0.239), (0.273, 0.095)),
+    ("Tripod", "exact"): ((0.765, 0.133), (0.522, 0.162)),
+    ("Tripod", "exact-50"): ((0.688, 0.143), (0.576, 0.157)),
+    ("Tripod", "peshkin"): ((1.180, 0.244), (0.340, 0.108)),
+    ("Quadrapod", "exact"): ((0.880, 0.120), (0.417, 0.099)),
+    ("Quadrapod", "exact-50"): ((0.749, 0.114), (0.489, 0.098)),
+    ("Quadrapod", "peshkin"): ((1.207, 0.235), (0.329, 0.096)),
+}
+
+
+def case_distances(region: Region, contact: np.ndarray, step: float, deviations: np.ndarray
+                   ) -> dict[str, tuple[float, float]]:
+    """{bound: (upper distance, lower distance)} for one object and contact point."""
+    cop = (2.0 / 3.0) * region.centroid + (1.0 / 3.0) * contact
+    points = discretize(region, step)
+    disk, disk_points = peshkin_points(region, cop, 0.005)
+    runs = {
+        "exact": (region, points, None),
+        "exact-50": (region, points, 2.0 / len(points)),
+        "peshkin": (disk, disk_points, None),
+    }
+    out = {}
+    for name, (reg, pts, cap) in runs.items():
+        try:
+            b = bound_sweep(reg, pts, contact, cop, deviations, cap)
+        except ValueError:  # centre of pressure out of the class's reach (e.g. U at a vertex)
+            continue
+        out[name] = (distance_to_convergence(deviations, b[:, 1]),
+                     distance_to_convergence(deviations, b[:, 0]))
+    return out
+
+
+def build_cases(quick: bool, seed: int) -> list[tuple[str, str, Region, np.ndarray, float]]:
+    """(set, object name, region, contact, step) for every case of the table."""
+    cases = []
+    for name, region in load_mit_objects().items():
+        contacts = contact_points(region, 10)
+        for c in contacts[:2] if quick else contacts:
+            cases.append(("MIT", name, region, c, 0.004))
+    rng = np.random.default_rng(seed)
+    for feet, label in ((2, "Bipod"), (3, "Tripod"), (4, "Quadrapod")):
+        for k in range(3 if quick else 30):
+            region, contact = random_npod(feet, rng)
+            cases.append((label, f"{label.lower()}{k}", region, contact, 0.002))
+    return cases
+
+
+def _stats(values: list[float]) -> list[float]:
+    return [float(np.mean(values)), float(np.std(values))]
+
+
+def summarise(results: list[tuple[str, str, dict]], sets: list[str], keep=None) -> list[dict]:
+    """Rows {set, bound, upper: [mean, std], lower: [mean, std]} over the cases of each set."""
+    rows = []
+    for label in sets:
+        res = [r for s, n, r in results if s == label and (keep is None or keep(n))]
+        for bound in BOUNDS:
+            ok = [r[bound] for r in res if bound in r]
+            rows.append({
+                "set": label, "bound": bound,
+                "upper": _stats([d[0] for d in ok]),
+                "lower": _stats([d[1] for d in ok]),
+            })
+    return rows
+
+
+def print_table(rows: list[dict]) -> None:
+    print(f"{'set':<10} {'bound':<9} {'upper (measured | thesis)':<34} lower (measured | thesis)")
+    for row in rows:
+        ref = THESIS.get((row["set"], row["bound"]))
+        cells = []
+        for k, key in enumerate(("upper", "lower")):
+            m, s = row[key]
+            t = f"{ref[k][0]:.3f} +- {ref[k][1]:.3f}" if ref else "-"
+            gap = f" ({100 * (m - ref[k][0]) / ref[k][0]:+.0f}%)" if ref else ""
+            cells.append(f"{m:.3f} +- {s:.3f} | {t}{gap}")
+        print(f"{row['set']:<10} {row['bound']:<9} {cells[0]:<34} {cells[1]}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="2 contacts per MIT object, 3 pods")
+    parser.add_argument("--full-sweep", action="store_true", help="compute all 201 deviations")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the random n-pods")
+    parser.add_argument("--output", type=Path, default=RESULTS)
+    args = parser.parse_args()
+    grid = deviation_grid(201)
+    deviations = grid if args.full_sweep else grid[(grid >= -1e-12) & (grid <= math.pi / 2 + 1e-12)]
+    start = time.perf_counter()
+    results = []
+    cases = build_cases(args.quick, args.seed)
+    for k, (label, name, region, contact, step) in enumerate(
+        tqdm(cases, desc="Table 2.1", unit="case")
+    ):
+        results.append((label, f"{name}#{k}", case_distances(region, contact, step, deviations)))
+    seconds = time.perf_counter() - start
+    # the thesis' MIT row: 10 objects (no butter); all 11 objects as an extra row
+    rows = summarise(results, ["MIT"], keep=lambda n: not n.startswith("butter"))
+    rows += summarise(results, ["Bipod", "Tripod", "Quadrapod"])
+    extra = summarise(results, ["MIT"])
+    print_table(rows)
+    print("extra row, all 11 MIT objects (butter included):")
+    print_table(extra)
+    print(f"total {seconds:.1f} s")
+    counts = {label: sum(1 for s, _, _ in results if s == label)
+              for label in ("MIT", "Bipod", "Tripod", "Quadrapod")}
+    unreachable = [f"{n} ({b})" for _, n, r in results for b in BOUNDS if b not in r]
+    print(f"centre of pressure unreachable by the class, left out: {unreachable}")
+    report = {"rows": rows, "seconds": seconds, "extra_rows": {"MIT-11 (with butter)": extra},
+              "cases": counts, "unreachable": unreachable, "quick": args.quick}
+    args.output.parent.mkdir(parents=True, exist_ok=True)
+    args.output.write_text(json.dumps(report, indent=2) + "\n")
+
+
+if __name__ == "__main__":
+    main()

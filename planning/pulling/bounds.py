@@ -1,0 +1,211 @@
+"""Exact angular-velocity bounds of a pulled object (thesis section 2.5.1-2.5.2, Algorithm 1).
+
+For a centre of pressure c and a convex class K of normalised discrete pressures (the exact class
+C, or (2.26) with the bound U), omega is feasible iff some p in K has zero moment (Definition 2.1,
+2.14, 2.25). With Mmax(omega) = max_p sum p g(omega) and Mmin the min over the same set, both are
+non-increasing in omega (each g is, see `moments.py`), so the feasible set is the interval
+[omega_lo, omega_hi] with Mmin(omega_lo) = 0 and Mmax(omega_hi) = 0 (Theorem 2.4, Corollary 2.5).
+
+Each end is found from one side like Dinkelbach's method: the maximiser p* at a feasible omega_k
+rotates with omega_{k+1} = omega(p*) >= omega_k (zero moment of p*), itself feasible; the sequence
+stops on a vertex of K in a few steps. A probe at omega_k + tol/2 then certifies the end to the
+bisection tolerance of Algorithm 1; if a probe is feasible (the indeterminate points below can stall
+the steps), the search goes on by bracketing, as Algorithm 1's bisection does. Every Mmax / Mmin is
+one warm-started LP (`simplex.py`); `reference.py` has the literal Algorithm 1 on Drake + Clp.
+
+Indeterminate rotation centre (the authors' protocol): when the rotation centre [x_r, 0] lies
+inside the object, two extra points (x_r, 0, +x_r) and (x_r, 0, -x_r) join the moment surface,
+with the same pressure bound as every other point.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from planning.pulling.moments import unit_moments, zero_moment_omega
+from planning.pulling.simplex import InfeasibleError, MomentSimplex
+
+Segments = Sequence[tuple[float, float]]
+
+
+def _rotation(angle: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s], [s, c]])
+
+
+class PullingBoundSolver:
+    """Angular-velocity bounds for one support set, centre of pressure and pressure class.
+
+    `points` and `cop` are in a frame with the contact point at the origin; `bounds(rotation)`
+    rotates them by `rotation` about the contact into the contact frame (pull along +y). The LP
+    feasible set does not depend on the rotation, so one solver serves a whole orientation sweep.
+    """
+
+    def __init__(
+        self, points: np.ndarray, cop: np.ndarray, pressure_max: float | None = None
+    ) -> None:
+        pts = np.asarray(points, dtype=float)
+        c = np.asarray(cop, dtype=float).reshape(2)
+        if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) == 0:
+            raise ValueError("points must be a non-empty (n, 2) array")
+        if pressure_max is not None and not pressure_max > 0:
+            raise ValueError("pressure_max must be positive")
+        n = len(pts)
+        self.points, self.cop, self.n = pts, c, n
+        self.cap = math.inf if pressure_max is None else float(pressure_max)
+        if self.cap * n < 1.0 - 1e-12:
+            raise ValueError(f"pressure_max={pressure_max} cannot sum to 1 over {n} points")
+        ub = np.concatenate([np.full(n, self.cap), [0.0, 0.0]])
+        x = np.concatenate([pts[:, 0], [0.0, 0.0]])
+        y = np.concatenate([pts[:, 1], [0.0, 0.0]])
+        try:
+            self.lp = MomentSimplex(x, y, ub, c)
+        except InfeasibleError as err:
+            what = "the convex hull of the points" if pressure_max is None else (
+                f"the reach of pressures bounded by U={pressure_max}"
+            )
+            raise ValueError(f"centre of pressure {c.tolist()} is outside {what}") from err
+        self.p0 = self.lp.primal()[:n].copy()
+        self.spacing = _median_spacing(pts)
+
+    # ------------------------------------------------------------------ evaluation of Mmax / Mmin
+    def _set_frame(self, rotation: float, segments: Segments | None) -> None:
+        rot = _rotation(rotation)
+        self.rot = rot
+        self.frame_points = self.points @ rot.T
+        self.x0 = float((rot @ self.cop)[0])
+        self.segments = segments
+
+    def _rc_inside(self, xr: float) -> bool:
+        if self.segments is not None:
+            return any(a <= xr <= b for a, b in self.segments)
+        d2 = (self.frame_points[:, 0] - xr) ** 2 + self.frame_points[:, 1] ** 2
+        return bool(d2.min() <= self.spacing**2)
+
+    def _moment_extreme(self, omega: float, sense: float) -> tuple[float, float | None]:
+        """sense=+1: (Mmax, omega(p*)); sense=-1: (Mmin, omega(p*)); None when p* is virtual."""
+        xr = -1.0 / omega if omega != 0.0 else math.inf
+        inside = math.isfinite(xr) and self._rc_inside(xr)
+        # virtual points at [x_r, 0] in the solver's fixed frame, enabled inside the object
+        vx, vy = (self.rot.T @ np.array([xr, 0.0])) if inside else (0.0, 0.0)
+        cap = self.cap if inside else 0.0
+        n = self.n
+        self.lp.update_columns([n, n + 1], np.array([vx, vx]), np.array([vy, vy]),
+                               np.array([cap, cap]))
+        g = unit_moments(self.frame_points, omega)
+        vm = abs(xr) if inside else 0.0
+        value = sense * self.lp.maximise(sense * np.concatenate([g, [vm, -vm]]))
+        p = self.lp.primal()
+        if p[n] > 1e-12 or p[n + 1] > 1e-12:
+            return value, None
+        return value, zero_moment_omega(self.frame_points, p[:n], omega)
+
+    # ------------------------------------------------------------------ search of one end
+    def _end(self, sense: float, start: float, tol: float, probe: float | None = None) -> float:
+        """sup{omega: Mmax >= 0} (sense +1) or inf{omega: Mmin <= 0} (sense -1).
+
+        Works in t = sense * omega, where F(t) = sense * M(sense * t) is non-increasing; `start`
+        is a feasible omega, `probe` an optional first omega to try (a neighbour's answer).
+        """
+        def evaluate(t: float) -> tuple[float, float | None]:
+            v, guess = self._moment_extreme(sense * t, sense)
+            return sense * v, (None if guess is None else sense * guess)
+
+        # omega = 0 is infeasible on the side of the pull line away from the centre of pressure
+        t_inf = 0.0 if sense * self.x0 > 0 else None
+        t_feas, f_feas, f_inf = sense * start, None, None
+        mode, progressed, step = "dinkelbach", True, max(abs(start), 1e-3)
+        for _ in range(400):
+            if t_inf is not None and t_inf - t_feas <= tol:
+                break
+            if probe is not None and sense * probe > t_feas:
+                cand, probe = sense * probe, None
+            elif mode == "dinkelbach" and progressed:
+                cand = t_feas
+            elif mode == "dinkelbach":
+                cand, mode = t_feas + 0.5 * tol, "probe"
+            elif t_inf is None:
+                cand, step = t_feas + step, 2.0 * step
+            else:
+                cand = _secant_or_bisect(t_feas, f_feas, t_inf, f_inf)
+            f, guess = evaluate(cand)
+            if f >= 0:
+                t_feas, f_feas = max(t_feas, cand), f
+            else:
+                t_inf, f_inf = cand, f
+            progressed = guess is not None and guess > t_feas + 0.5 * tol and (
+                t_inf is None or guess < t_inf
+            )
+            if progressed:
+                t_feas, f_feas, mode = guess, None, "dinkelbach"
+            elif mode == "probe":
+                mode = "bracket"
+        if t_inf is None or t_inf - t_feas > tol:
+            raise RuntimeError("angular-velocity bound search did not converge")
+        return sense * 0.5 * (t_feas + t_inf)
+
+    def bounds(
+        self,
+        rotation: float = 0.0,
+        axis_segments: Segments | None = None,
+        tol: float = 1e-7,
+        hint: tuple[float, float] | None = None,
+    ) -> tuple[float, float]:
+        """(lower, upper) angular velocity in rad per metre pulled (Algorithm 1, 2.25-2.26).
+
+        `axis_segments`: the intervals of the contact-frame x-axis inside the object (where the
+        rotation centre is indeterminate); None estimates them from the points' spacing. `hint`:
+        a previous (lower, upper), e.g. of the neighbouring orientation, to start from.
+        """
+        self._set_frame(rotation, axis_segments)
+        if abs(self.x0) <= 1e-15:
+            return 0.0, 0.0  # Algorithm 1, line 2
+        start = zero_moment_omega(self.frame_points, self.p0)
+        ends = []
+        for sense, k in ((-1.0, 0), (1.0, 1)):
+            probe = hint[k] if hint is not None and hint[k] * self.x0 < 0 else None
+            ends.append(self._end(sense, start, tol, probe))
+        return ends[0], ends[1]
+
+
+def _secant_or_bisect(a: float, fa: float | None, b: float, fb: float | None) -> float:
+    """Secant point of the bracket [a, b] if it falls well inside, else the midpoint."""
+    if fa is not None and fb is not None and fa > fb:
+        c = a + fa * (b - a) / (fa - fb)
+        w = b - a
+        if a + 0.05 * w < c < b - 0.05 * w:
+            return c
+    return 0.5 * (a + b)
+
+
+def _median_spacing(points: np.ndarray) -> float:
+    """Median nearest-neighbour distance of the support points (lattice step estimate)."""
+    if len(points) < 2:
+        return 0.0
+    from scipy.spatial import cKDTree
+
+    d, _ = cKDTree(points).query(points, k=2)
+    return float(np.median(d[:, 1]))
+
+
+def angular_velocity_bounds(
+    points: np.ndarray,
+    cop: np.ndarray,
+    pressure_max: float | None = None,
+    tol: float = 1e-7,
+    *,
+    axis_segments: Segments | None = None,
+) -> tuple[float, float]:
+    """Exact (lower, upper) angular velocity of an object pulled at unit speed (Algorithm 1).
+
+    points: (n, 2) equal-area support points in the contact frame (contact at the origin, pull
+    along +y); cop: the centre of pressure; pressure_max: the U of (2.26) on the normalised
+    discrete pressure (sum 1), None for all pressures with this centre (2.14). tol: the bisection
+    tolerance in rad/m. axis_segments (keyword only, an addition): the intervals of the
+    contact-frame x-axis inside the object, for the indeterminate rotation centre (None: estimated
+    from the points' spacing). Raises ValueError when no pressure of the class has this centre.
+    """
+    return PullingBoundSolver(points, cop, pressure_max).bounds(0.0, axis_segments, tol)
