@@ -1,14 +1,15 @@
-# The default scenario of `primitives run`: the ABB IRB 140 lowers its conical finger into
-# a hole of the acrylic rectangle and pulls it 15 cm along a straight line on the table
-# (thesis section 2.6.2). Every field is documented in systems/scenario.py (Scenario) and
-# in the config classes it names.
+# The default scenario of `primitives run`, the pulling experiment of thesis section 2.6.2
+# (see benchmarks/pulling_experiment.py for its 80 trials): the rectangle, standing on random pads
+# (its true pressure distribution, unknown to the planner), is pulled to a goal pose along
+# a convergent path that the DDP planner finds over the eight holes, with bounds for the
+# pressure class of at least 25% of the support in contact (U = 4/N).
+base: straight_pull.yaml
 name: default
 
 directives:
 - add_model:
     name: abb_irb140
     file: package://primitives/abb_irb140/abb_irb140.sdf
-    # The finger points straight down: joint_5 = pi/2 - joint_2 - joint_3.
     default_joint_positions:
       joint_1: [0.0]
       joint_2: [0.3]
@@ -19,8 +20,6 @@ directives:
 - add_weld:
     parent: world
     child: abb_irb140::base_link
-# The table top lies 0.3325 m above the robot base, so that the flange at the thesis'
-# contact height (0.435 m) holds the 0.100 m finger's tip 2.5 mm above the table.
 - add_model:
     name: table
     file: package://primitives/table/table.sdf
@@ -34,37 +33,16 @@ directives:
     file: package://primitives/rectangle/acrylic_rectangle.sdf
     default_free_body_pose:
       rectangle:
-        translation: [0.50, 0.05, 0.335675]
-        rotation: !Rpy { deg: [0.0, 0.0, 0.0] }
+        translation: [0.48, 0.02, 0.335675]
+        rotation: !Rpy { deg: [0.0, 0.0, 30.0] }
 
-plant_config:
-  time_step: 0.002
-  contact_model: hydroelastic_with_fallback
-  discrete_contact_approximation: sap
+support_pads:
+- {body: rectangle, count: 4, size: 0.016, seed: 0}
 
-arm_driver:
-  model_name: abb_irb140
-  kp: 40000.0
-  kd: 2000.0
-
-pose_source:
-  bodies: [rectangle]
-  rate_hz: 120.0
-  latency: 0.01
-  position_noise: 0.0005
-  yaw_noise: 0.002
-  dropout_probability: 0.02
-  seed: 0
-
-task:
+task: !PlannedPull
   body: rectangle
-  hole: hole_0
-  direction_deg: 90.0
-  distance: 0.15
+  goal: [0.60, 0.22, 120.0]
+  contact_fraction: 0.25
   speed: 0.025
 
-simulation_duration: 20.0
-
-visualization:
-  publish_period: 0.02
-  publish_contacts: false
+simulation_duration: 60.0

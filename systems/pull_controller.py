@@ -82,6 +82,9 @@ class PullPath:
     points: np.ndarray  # (k, 2) the path, from the hole's measured position
     # What the path planner predicts or says about the path (goes into the metrics).
     notes: dict = dc.field(default_factory=dict)
+    # Predicted [lower, upper] bounds on the body's yaw at each point (k, 2), radians, or
+    # None when the planner predicts none.
+    yaw_bounds: np.ndarray | None = None
 
 
 @dc.dataclass(frozen=True)

@@ -20,7 +20,15 @@ from pydrake.multibody.parsing import ModelDirectives, Parser, ProcessModelDirec
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import Context, Diagram, DiagramBuilder
 
+from planning.pulling.planner import ContactModel
 from systems.models import configure_parser
+from systems.planned_pull import (
+    PlannedPull,
+    check_planned_pull,
+    fit_contact_models,
+    footprint_polygon,
+    planned_path,
+)
 from systems.pull_controller import (
     PathPlanner,
     PullController,
@@ -30,6 +38,7 @@ from systems.pull_controller import (
 )
 from systems.scenario import Scenario, ScenarioError
 from systems.station import Station, build_station
+from systems.support import bottom_face
 
 TIP_FRAME = "finger_tip"
 IK_PERIOD = 0.005
@@ -44,6 +53,8 @@ class PullingDiagram:
     controller: PullController
     ik: DifferentialInverseKinematicsIntegrator
     controller_plant: MultibodyPlant
+    # The planner's contact models (one per candidate hole) of a planned pull, else None.
+    contact_models: list[ContactModel] | None = None
 
     def initialize(self, root: Context) -> None:
         """Starts the IK integrator and the driver at the arm's initial configuration."""
@@ -82,19 +93,40 @@ def hole_in_body(station: Station, body_name: str, hole: str) -> np.ndarray:
     return frame.CalcPose(context, body.body_frame()).translation()
 
 
-def make_path_planner(scenario: Scenario, station: Station) -> PathPlanner:
-    """The path planner of the scenario's task."""
+def planned_pull_models(task: PlannedPull, station: Station) -> list[ContactModel]:
+    """The planner's contact models of `task`'s body and holes (the slow part: bounds at
+    every hole); reuse them for runs of the same body and task settings."""
+    lower, upper, _ = bottom_face(station.plant, station.scene_graph, task.body)
+    cop = station.plant.GetBodyByName(task.body).default_com()[:2]
+    holes = [hole_in_body(station, task.body, h) for h in task.holes]
+    return fit_contact_models(task, footprint_polygon(lower, upper), holes, cop)
+
+
+def make_path_planner(
+    scenario: Scenario, station: Station, models: list[ContactModel] | None = None
+) -> PathPlanner:
+    """The path planner of the scenario's task (`models`: precomputed contact models of
+    a planned pull)."""
     task = scenario.task
     if isinstance(task, StraightPull):
         return straight_path(task, hole_in_body(station, task.body, task.hole))
+    if isinstance(task, PlannedPull):
+        holes = [hole_in_body(station, task.body, h) for h in task.holes]
+        return planned_path(task, models, holes)
     raise ScenarioError(f"task: no path planner for {type(task).__name__}")
 
 
-def build_pulling_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> PullingDiagram:
-    """Builds station, differential IK and pulling controller for `scenario`."""
+def build_pulling_diagram(
+    scenario: Scenario, meshcat: Meshcat | None = None,
+    contact_models: list[ContactModel] | None = None,
+) -> PullingDiagram:
+    """Builds station, differential IK and pulling controller for `scenario`
+    (`contact_models`: see `make_path_planner`)."""
     task = scenario.task
     try:
         check_finger_motion(task)
+        if isinstance(task, PlannedPull):
+            check_planned_pull(task)
     except ValueError as e:
         raise ScenarioError(str(e)) from None
     if task.body not in scenario.pose_source.bodies:
@@ -114,9 +146,12 @@ def build_pulling_diagram(scenario: Scenario, meshcat: Meshcat | None = None) ->
         "differential_ik",
         DifferentialInverseKinematicsIntegrator(robot, robot.world_frame(), tip, IK_PERIOD, params),
     )
+    if isinstance(task, PlannedPull) and contact_models is None:
+        contact_models = planned_pull_models(task, station)
     controller = builder.AddNamedSystem(
         "pull_controller",
-        PullController(task, make_path_planner(scenario, station), robot, TIP_FRAME),
+        PullController(task, make_path_planner(scenario, station, contact_models), robot,
+                       TIP_FRAME),
     )
     builder.Connect(
         station.diagram.GetOutputPort(f"{task.body}.pose_measured"),
@@ -132,4 +167,4 @@ def build_pulling_diagram(scenario: Scenario, meshcat: Meshcat | None = None) ->
     )
     diagram = builder.Build()
     diagram.set_name(scenario.name or "pulling")
-    return PullingDiagram(diagram, station, controller, ik, robot)
+    return PullingDiagram(diagram, station, controller, ik, robot, contact_models)

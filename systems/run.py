@@ -4,6 +4,8 @@
         scenario.yaml   the fully resolved scenario
         metrics.json    final poses, errors to the goal, pose-source counts, wall time
         trajectory.csv  true planar poses of the tracked bodies and the finger tip over time
+        pull.png        the pulled path and the body's poses (bounds.png: a planned pull's
+                        angular-velocity bounds)
         replay.html     Meshcat's self-contained replay of the whole run
         run.log         the log of the run
 """
@@ -25,9 +27,12 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from tqdm import tqdm
 
 from hardware.pose_source import planar_pose
+from planning.pulling.planner import ContactModel
+from systems.plots import plot_bounds, plot_pull
 from systems.pull_controller import CartesianPlan, NoPath
 from systems.pulling_diagram import TIP_FRAME, PullingDiagram, build_pulling_diagram
 from systems.scenario import Scenario, dump_scenario
+from systems.support import bottom_face
 
 log = logging.getLogger(__name__)
 
@@ -78,9 +83,12 @@ def run_scenario(
     meshcat: Meshcat | None = None,
     replay: bool = True,
     progress: bool = True,
+    contact_models: list[ContactModel] | None = None,
 ) -> RunResult:
     """Builds, simulates and records `scenario`; returns the run folder and metrics.
-    A replay needs Meshcat: one listening on localhost is made if none is given."""
+    A replay needs Meshcat: one listening on localhost is made if none is given.
+    `contact_models`: precomputed planner models of a planned pull (see
+    `systems.pulling_diagram.planned_pull_models`)."""
     folder = make_run_folder(Path(output_root), scenario.name or "scenario")
     handler = logging.FileHandler(folder / "run.log")
     handler.setLevel(logging.INFO)
@@ -93,7 +101,8 @@ def run_scenario(
         (folder / "scenario.yaml").write_text(dump_scenario(scenario))
         if replay and meshcat is None:
             meshcat = local_meshcat()
-        metrics = _simulate(scenario, folder, meshcat if replay else None, progress)
+        metrics = _simulate(scenario, folder, meshcat if replay else None, progress,
+                            contact_models)
         (folder / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
         log.info("wrote %s", folder)
     except Exception:
@@ -106,9 +115,10 @@ def run_scenario(
     return RunResult(folder, metrics)
 
 
-def _simulate(scenario: Scenario, folder: Path, meshcat: Meshcat | None, progress: bool) -> dict:
+def _simulate(scenario: Scenario, folder: Path, meshcat: Meshcat | None, progress: bool,
+              contact_models: list[ContactModel] | None) -> dict:
     wall_start = time.perf_counter()
-    built = build_pulling_diagram(scenario, meshcat)
+    built = build_pulling_diagram(scenario, meshcat, contact_models)
     simulator = Simulator(built.diagram)
     ApplySimulatorConfig(scenario.simulator_config, simulator)
     root = simulator.get_mutable_context()
@@ -121,6 +131,7 @@ def _simulate(scenario: Scenario, folder: Path, meshcat: Meshcat | None, progres
     trajectory = _advance(simulator, built, scenario.simulation_duration, progress)
     wall = time.perf_counter() - wall_start
     _write_trajectory(folder / "trajectory.csv", built, trajectory)
+    _plot(scenario, built, root, np.array(trajectory), folder)
     if meshcat is not None:
         meshcat.StopRecording()
         meshcat.PublishRecording()
@@ -165,6 +176,23 @@ def _sample(built: PullingDiagram, root) -> list[float]:
         row.extend(planar_pose(pose))
     tip = plant.GetFrameByName(TIP_FRAME, built.station.arm).CalcPoseInWorld(context)
     return row + list(tip.translation())
+
+
+def _plot(scenario: Scenario, built: PullingDiagram, root, trajectory: np.ndarray,
+          folder: Path) -> None:
+    """pull.png (and bounds.png for a planned pull) of the pulled body."""
+    plan = built.controller.plan(built.controller.GetMyContextFromRoot(root))
+    if not isinstance(plan, CartesianPlan):
+        return
+    task = scenario.task
+    column = 1 + 3 * built.station.pose_source_bodies.index(task.body)
+    lower, upper, _ = bottom_face(built.station.plant, built.station.scene_graph, task.body)
+    model = None
+    if built.contact_models is not None:
+        model = built.contact_models[task.holes.index(plan.path.hole)]
+        plot_bounds(model, plan.path.hole, folder / "bounds.png")
+    plot_pull(trajectory[:, column:column + 3], plan.path.points, (lower, upper), model,
+              plan.path.yaw_bounds, task.goal, folder / "pull.png")
 
 
 def _write_trajectory(path: Path, built: PullingDiagram, samples: list[list[float]]) -> None:

@@ -12,7 +12,9 @@ import dataclasses as dc
 from pathlib import Path
 
 import yaml
+from pydrake.common.schema import Transform
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.parsing import ModelDirective, PackageMap
 from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
@@ -22,6 +24,7 @@ from hardware.arm_driver import ArmDriverConfig, SimAbbDriver
 from hardware.pose_source import PoseSourceConfig, SimOptiTrack
 from systems.errors import ScenarioError
 from systems.models import PACKAGE_NAME, models_dir
+from systems.planned_pull import PlannedPull
 from systems.pull_controller import StraightPull
 from systems.support import SupportPads
 from systems.yaml_schema import SchemaError, check_node, compose
@@ -29,8 +32,9 @@ from systems.yaml_schema import SchemaError, check_node, compose
 SCENARIOS_DIR = Path(__file__).resolve().parent.parent / "scenarios"
 DEFAULT_SCENARIO = SCENARIOS_DIR / "default.yaml"
 
-TaskConfig = StraightPull
-"""The tasks a scenario can run (later tasks join this union)."""
+TaskConfig = StraightPull | PlannedPull
+"""The tasks a scenario can run: `task: !StraightPull {...}` or `task: !PlannedPull {...}`
+(untagged: a StraightPull)."""
 
 
 @dc.dataclass
@@ -84,8 +88,9 @@ def load_scenario(path: str | Path) -> Scenario:
 
 
 def dump_scenario(scenario: Scenario) -> str:
-    """The fully resolved scenario as YAML (what a run folder stores)."""
-    return yaml_dump_typed(scenario)
+    """The fully resolved scenario as YAML (what a run folder stores): every field is
+    merged in already, so it names no base file."""
+    return yaml_dump_typed(dc.replace(scenario, base=""))
 
 
 def _load_chain(path: Path, seen: tuple[Path, ...]) -> Scenario:
@@ -168,3 +173,16 @@ def _resolve_file(url: str, path: Path, package_map: PackageMap, field: str) -> 
     if not resolved.is_file():
         raise ScenarioError(f"{path}: {field}: no such model file '{url}'")
     return url
+
+
+def set_free_body_pose(scenario: Scenario, body: str, x: float, y: float, yaw: float) -> None:
+    """Moves the initial pose of free `body` in the table plane (keeps its height): for
+    scripts and benchmarks that vary a scenario's start."""
+    for directive in scenario.directives:
+        poses = directive.add_model.default_free_body_pose if directive.add_model else {}
+        if body in poses:
+            z = float(poses[body].GetDeterministicValue().translation()[2])
+            poses[body] = Transform(RigidTransform(RollPitchYaw(0.0, 0.0, yaw), [x, y, z]))
+            directive.add_model.default_free_body_pose = poses  # the property is a copy
+            return
+    raise ScenarioError(f"directives: no default_free_body_pose for '{body}'")

@@ -126,9 +126,8 @@ def _check_union(node: yaml.Node, options: tuple, path: str) -> None:
     if type(None) in options and isinstance(node, yaml.ScalarNode) and node.value in ("", "null"):
         return
     tag = node.tag[1:] if node.tag.startswith("!") else None
-    if tag is None:
-        if len(named) == 1 or not all(schema_fields(o) is not None for o in named):
-            check_node(node, named[0], path)
+    if tag is None:  # Drake's loader reads an untagged value as the first type
+        check_node(node, named[0], path)
         return
     for option in named:
         if getattr(option, "__name__", "") == tag:

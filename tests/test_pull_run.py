@@ -10,7 +10,7 @@ import pytest
 
 from systems.cli import main
 from systems.pull_controller import StraightPull, plan_tip_motion, straight_path
-from systems.scenario import load_scenario
+from systems.scenario import SCENARIOS_DIR, load_scenario
 from tests.replay import position_tracks
 
 PULL = 0.06
@@ -18,12 +18,11 @@ PULL = 0.06
 
 @pytest.fixture(scope="module")
 def short_run(tmp_path_factory):
-    """One short run of the default scenario (a 6 cm pull), shared by the tests below."""
+    """One short run of the straight pull (6 cm), shared by the tests below."""
     folder = tmp_path_factory.mktemp("short")
     scenario = folder / "short.yaml"
-    from systems.scenario import DEFAULT_SCENARIO
-
-    scenario.write_text(f"base: {DEFAULT_SCENARIO}\nname: short\ntask:\n  distance: {PULL}\n"
+    base = SCENARIOS_DIR / "straight_pull.yaml"
+    scenario.write_text(f"base: {base}\nname: short\ntask:\n  distance: {PULL}\n"
                         "  goal: [0.52, 0.10, 40.0]\n")
     assert main(["run", str(scenario), "--output-dir", str(folder / "runs"), "--quiet"]) == 0
     (run,) = (folder / "runs").iterdir()

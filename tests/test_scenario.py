@@ -10,8 +10,11 @@ import pytest
 from hardware.arm_driver import SimAbbDriver
 from hardware.pose_source import SimOptiTrack
 from systems.cli import main
+from systems.planned_pull import PlannedPull
+from systems.pull_controller import StraightPull
 from systems.scenario import (
     DEFAULT_SCENARIO,
+    SCENARIOS_DIR,
     Scenario,
     ScenarioError,
     dump_scenario,
@@ -19,10 +22,19 @@ from systems.scenario import (
 )
 
 
-def test_default_scenario_loads_typed():
+def test_default_scenario_is_the_planned_pull():
     scenario = load_scenario(DEFAULT_SCENARIO)
-    assert isinstance(scenario, Scenario)
     assert scenario.name == "default"
+    assert isinstance(scenario.task, PlannedPull)
+    assert scenario.task.contact_fraction == 0.25 and len(scenario.task.holes) == 8
+    assert scenario.support_pads and scenario.support_pads[0].count == 4
+
+
+def test_straight_scenario_loads_typed():
+    scenario = load_scenario(STRAIGHT)
+    assert isinstance(scenario, Scenario)
+    assert scenario.name == "straight_pull"
+    assert isinstance(scenario.task, StraightPull)
     assert isinstance(scenario.arm_driver, SimAbbDriver)
     assert isinstance(scenario.pose_source, SimOptiTrack)
     assert scenario.plant_config.time_step == pytest.approx(0.002)
@@ -31,8 +43,9 @@ def test_default_scenario_loads_typed():
         "abb_irb140", "table", "rectangle"]
 
 
-def test_resolved_scenario_round_trips(tmp_path):
-    scenario = load_scenario(DEFAULT_SCENARIO)
+@pytest.mark.parametrize("name", ["default.yaml", "straight_pull.yaml"])
+def test_resolved_scenario_round_trips(tmp_path, name):
+    scenario = load_scenario(SCENARIOS_DIR / name)
     path = tmp_path / "resolved.yaml"
     path.write_text(dump_scenario(scenario))
     assert dump_scenario(load_scenario(path)) == dump_scenario(scenario)
@@ -41,7 +54,7 @@ def test_resolved_scenario_round_trips(tmp_path):
 def test_base_file_fields_are_overridden(write_scenario):
     path = write_scenario(
         """
-        base: {default}
+        base: {straight}
         name: shorter
         task:
           distance: 0.05
@@ -52,7 +65,7 @@ def test_base_file_fields_are_overridden(write_scenario):
         """
     )
     scenario = load_scenario(path)
-    default = load_scenario(DEFAULT_SCENARIO)
+    default = load_scenario(STRAIGHT)
     assert scenario.name == "shorter"
     assert scenario.task.distance == 0.05
     assert scenario.task.speed == default.task.speed  # merged, not replaced
@@ -64,22 +77,24 @@ def test_base_file_fields_are_overridden(write_scenario):
 
 
 def test_name_defaults_to_file_stem(write_scenario):
-    path = write_scenario("base: {default}\nname: ''\n", name="my_pull.yaml")
+    path = write_scenario("base: {straight}\nname: ''\n", name="my_pull.yaml")
     assert load_scenario(path).name == "my_pull"
 
 
+STRAIGHT = SCENARIOS_DIR / "straight_pull.yaml"
+
 BAD = [
     # (yaml, the field named in the message, what the message says is expected)
-    ("base: {default}\ntask:\n  distnce: 0.1\n", "task.distnce", "unknown field"),
-    ("base: {default}\ntask:\n  distance: far\n", "task.distance", "expected a float"),
-    ("base: {default}\npose_source:\n  bodies: rectangle\n", "pose_source.bodies",
+    ("base: {straight}\ntask:\n  distnce: 0.1\n", "task.distnce", "unknown field"),
+    ("base: {straight}\ntask:\n  distance: far\n", "task.distance", "expected a float"),
+    ("base: {straight}\npose_source:\n  bodies: rectangle\n", "pose_source.bodies",
      "expected a list"),
-    ("base: {default}\nsimulation_duration: [1, 2]\n", "simulation_duration",
+    ("base: {straight}\nsimulation_duration: [1, 2]\n", "simulation_duration",
      "expected a float"),
-    ("base: {default}\narm_driver: !UrDriver {}\n", "arm_driver",
+    ("base: {straight}\narm_driver: !UrDriver {}\n", "arm_driver",
      "unknown type tag !UrDriver; expected one of: !SimAbbDriver"),
-    ("base: {default}\npose_source: !Vicon {}\n", "pose_source", "expected one of: !SimOptiTrack"),
-    ("base: {default}\nplant_config:\n  time_stp: 0.001\n", "plant_config.time_stp",
+    ("base: {straight}\npose_source: !Vicon {}\n", "pose_source", "expected one of: !SimOptiTrack"),
+    ("base: {straight}\nplant_config:\n  time_stp: 0.001\n", "plant_config.time_stp",
      "unknown field"),
     ("directives:\n- add_model: {name: x, file: package://primitives/nope.sdf}\n",
      "directives[0].add_model.file", "no such model file"),
@@ -107,6 +122,10 @@ BUILD_ERRORS = [
     ("task:\n  hole: hole_9\n", "task.hole", "no frame named 'hole_9'"),
     ("task:\n  speed: 0.0\n", "task.speed", "expected a positive number"),
     ("task:\n  goal: [1.0]\n", "task.goal", "expected [x, y, yaw_deg]"),
+    ("task: !PlannedPull {goal: []}\n", "task.goal", "a planned pull needs [x, y, yaw_deg]"),
+    ("task: !PlannedPull {goal: [0.5, 0.1, 0], holes: [hole_0, nope]}\n", "task.hole",
+     "no frame named 'nope'"),
+    ("task: !Push {}\n", "task", "expected one of: !StraightPull, !PlannedPull"),
     ("pose_source:\n  bodies: [rectangle, ghost]\n", "pose_source.bodies[1]",
      "no body named 'ghost'"),
     ("arm_driver:\n  model_name: kuka\n", "arm_driver.model_name", "no model named 'kuka'"),
@@ -115,7 +134,7 @@ BUILD_ERRORS = [
 
 @pytest.mark.parametrize("text,field,expected", BUILD_ERRORS, ids=[b[1] for b in BUILD_ERRORS])
 def test_inconsistent_scenario_exits_2(write_scenario, capsys, tmp_path, text, field, expected):
-    path = write_scenario("base: {default}\n" + text)
+    path = write_scenario("base: {straight}\n" + text)
     code = main(["run", str(path), "--no-replay", "--quiet", "--output-dir", str(tmp_path)])
     assert code == 2
     err = capsys.readouterr().err.strip()
@@ -124,7 +143,7 @@ def test_inconsistent_scenario_exits_2(write_scenario, capsys, tmp_path, text, f
 
 
 def test_console_script_prints_no_traceback(write_scenario):
-    path = write_scenario("base: {default}\narm_driver: !EgmDriver {}\n")
+    path = write_scenario("base: {straight}\narm_driver: !EgmDriver {}\n")
     result = subprocess.run(
         [sys.executable, "-m", "systems.cli", "run", str(path)],
         capture_output=True, text=True, timeout=60,
@@ -148,7 +167,7 @@ def test_scenario_found_by_name():
 def test_device_tags_and_exponent_floats_are_accepted(write_scenario):
     path = write_scenario(
         """
-        base: {default}
+        base: {straight}
         arm_driver: !SimAbbDriver {model_name: abb_irb140, kp: 3.0e4}
         pose_source: !SimOptiTrack {bodies: [rectangle], rate_hz: 100}
         """

@@ -18,13 +18,13 @@ from pydrake.systems.primitives import ConstantVectorSource
 
 from hardware.pose_source import SimOptiTrack, SimulatedOptiTrack
 from systems.run import local_meshcat
-from systems.scenario import DEFAULT_SCENARIO, load_scenario
+from systems.scenario import SCENARIOS_DIR, load_scenario
 from systems.station import build_station
 
 
 @pytest.fixture(scope="module")
 def scenario():
-    return load_scenario(DEFAULT_SCENARIO)
+    return load_scenario(SCENARIOS_DIR / "straight_pull.yaml")
 
 
 def test_station_exports_the_contract_ports(scenario):

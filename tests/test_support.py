@@ -7,7 +7,7 @@ import pytest
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from systems.scenario import DEFAULT_SCENARIO, ScenarioError, load_scenario
+from systems.scenario import SCENARIOS_DIR, ScenarioError, load_scenario
 from systems.station import build_world
 from systems.support import SupportPads, pad_centres
 
@@ -33,7 +33,7 @@ def test_pads_hold_the_centre_of_mass_inside_their_hull():
 
 
 def test_body_rests_on_its_pads_with_cop_under_com():
-    scenario = load_scenario(DEFAULT_SCENARIO)
+    scenario = load_scenario(SCENARIOS_DIR / "straight_pull.yaml")
     scenario.support_pads = [SupportPads(count=3, size=0.008, seed=1)]
     builder = DiagramBuilder()
     plant, scene_graph, _ = build_world(scenario, builder)

@@ -174,9 +174,11 @@ def _forward(dyn, states, controls, ks, Ks, step, lower, upper):
 def optimize_pull(
     dyn: PullDynamics, cost: PullCost, x0: np.ndarray, controls: np.ndarray,
     target: np.ndarray, lower: np.ndarray, upper: np.ndarray,
-    iterations: int = 300, tol: float = 1e-7,
+    iterations: int = 300, tol: float = 1e-3, window: int = 10,
 ) -> DdpResult:
-    """Control-limited DDP from the initial `controls` (N, 2) within [lower, upper]."""
+    """Control-limited DDP from the initial `controls` (N, 2) within [lower, upper]; stops
+    after `iterations` or when `window` accepted steps improve the cost by under `tol`
+    (relative)."""
     controls = np.clip(np.asarray(controls, float), lower, upper)
     states = dyn.rollout(np.asarray(x0, float), controls)
     value = cost.value_and_derivatives(states[-1], target)[0]
@@ -198,11 +200,12 @@ def optimize_pull(
                 converged = True
                 break
             continue
-        improvement = value - trial
         states, controls, value = trial_states, trial_controls, trial
         costs.append(value)
         mu = max(mu / 4.0, 1e-9)
-        if improvement < tol * max(1.0, abs(value)) or abs(expected) < 1e-12:
+        # Converged when the last `window` accepted steps together gained under tol.
+        recent = costs[-window - 1] - value if len(costs) > window else math.inf
+        if recent < tol * max(1.0, abs(value)) or abs(expected) < 1e-12:
             converged = True
             break
     return DdpResult(states, controls, value, costs, done, converged)

@@ -15,7 +15,7 @@ from planning.pulling.discretize import discretize
 from planning.pulling.regions import Polygon
 from planning.pulling.sweep import bound_sweep
 from systems.run import run_scenario
-from systems.scenario import DEFAULT_SCENARIO, load_scenario
+from systems.scenario import SCENARIOS_DIR, load_scenario
 from systems.support import SupportPads
 
 HALF = np.array([0.07465, 0.0496]) / 2
@@ -37,7 +37,7 @@ def exact_bounds():
 
 def _pulled_trajectory(tmp_path, seed: int) -> tuple[np.ndarray, np.ndarray]:
     """Hole positions (k, 2) and theta (k,) while the hole moves."""
-    scenario = load_scenario(DEFAULT_SCENARIO)
+    scenario = load_scenario(SCENARIOS_DIR / "straight_pull.yaml")
     scenario.name = f"crosscheck-{seed}"
     scenario.task.distance = 0.12
     scenario.support_pads = [SupportPads(count=3, size=0.008, seed=seed)]

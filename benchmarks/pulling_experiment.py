@@ -1,0 +1,113 @@
+"""The robotic pulling experiment of thesis section 2.6.2, in simulation.
+
+    python benchmarks/pulling_experiment.py [--trials N] [--seed S]
+
+Each trial pulls the acrylic rectangle from a random start pose to a random goal pose (both
+in the thesis' workspace of pull targets) with the planned pull of
+`scenarios/default.yaml`: bounds for the 25%-in-contact class (U = 4/N), the DDP planner
+over the eight holes, the ABB arm at 25 mm/s, the simulated OptiTrack. The rectangle stands
+on four random 16 mm pads (28% of its area): a true pressure distribution unknown to the
+planner. Trials whose every plan leaves the workspace are discarded and counted (the thesis
+discarded 4 of 80). Writes benchmarks/results/pulling_experiment.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import json
+import math
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from systems.pulling_diagram import planned_pull_models
+from systems.run import run_scenario
+from systems.scenario import SCENARIOS_DIR, Scenario, load_scenario, set_free_body_pose
+from systems.station import build_station
+
+RESULTS = Path(__file__).resolve().parent / "results" / "pulling_experiment.json"
+SCENARIO = SCENARIOS_DIR / "default.yaml"
+THESIS = {"position_error_mm": (4.00, 3.02), "orientation_error_deg": (4.35, 3.14),
+          "trials": 80, "discarded": 4}
+# Body positions are drawn this far inside the workspace, so that the holes are inside too.
+MARGIN = 0.045
+
+
+def random_pose(rng: np.random.Generator, workspace: list[float]) -> np.ndarray:
+    x0, x1, y0, y1 = workspace
+    return np.array([rng.uniform(x0 + MARGIN, x1 - MARGIN), rng.uniform(y0 + MARGIN, y1 - MARGIN),
+                     rng.uniform(-math.pi, math.pi)])
+
+
+def run_trial(base: Scenario, models, trial: int, seed: int, folder: Path) -> dict:
+    """One trial; returns its errors, or that it was discarded."""
+    rng = np.random.default_rng([seed, trial])
+    scenario = copy.deepcopy(base)
+    scenario.name = f"trial_{trial}"
+    workspace = scenario.task.workspace
+    start, goal = random_pose(rng, workspace), random_pose(rng, workspace)
+    set_free_body_pose(scenario, "rectangle", *start)
+    scenario.task.goal = [goal[0], goal[1], math.degrees(goal[2])]
+    scenario.support_pads[0].seed = int(rng.integers(2**31))
+    scenario.pose_source.seed = int(rng.integers(2**31))
+    scenario.simulation_duration = 120.0
+    metrics = run_scenario(scenario, folder, replay=False, progress=False,
+                           contact_models=models).metrics
+    task = metrics["task"]
+    row = {"trial": trial, "start": start.tolist(), "goal": goal.tolist(),
+           "discarded": not task["planned"]}
+    if task["planned"]:
+        row.update(position_error_mm=1000 * task["goal_error"]["position_m"],
+                   orientation_error_deg=task["goal_error"]["orientation_deg"],
+                   hole=task["hole"], path_length=task["path_length"],
+                   completed=task["completed"])
+    return row
+
+
+def summarise(rows: list[dict], seconds: float) -> dict:
+    kept = [r for r in rows if not r["discarded"]]
+    out = {"trials": len(rows), "discarded": len(rows) - len(kept), "seconds": seconds}
+    for key in ("position_error_mm", "orientation_error_deg"):
+        values = np.array([r[key] for r in kept])
+        out[key] = [float(values.mean()), float(values.std())] if len(values) else None
+    out["rows"] = rows
+    return out
+
+
+def print_table(result: dict) -> None:
+    print(f"\nPulling experiment: {result['trials']} trials, {result['discarded']} discarded "
+          f"(thesis: {THESIS['trials']}, {THESIS['discarded']}), {result['seconds']:.0f} s")
+    print(f"{'metric':<24}{'measured':>20}{'thesis':>20}")
+    for key in ("position_error_mm", "orientation_error_deg"):
+        ours = result[key]
+        text = f"{ours[0]:.2f} +- {ours[1]:.2f}" if ours else "n/a"
+        thesis = f"{THESIS[key][0]:.2f} +- {THESIS[key][1]:.2f}"
+        print(f"{key:<24}{text:>20}{thesis:>20}")
+
+
+def main(argv: list[str] | None = None) -> dict:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--trials", type=int, default=80, help="number of trials (thesis: 80)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the start and goal poses")
+    parser.add_argument("--output", type=Path, default=RESULTS, help="where to write the JSON")
+    args = parser.parse_args(argv)
+    started = time.perf_counter()
+    scenario = load_scenario(SCENARIO)
+    models = planned_pull_models(scenario.task, build_station(scenario))
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for trial in tqdm(range(args.trials), unit="trial"):
+            rows.append(run_trial(scenario, models, trial, args.seed, Path(tmp)))
+    result = summarise(rows, time.perf_counter() - started)
+    args.output.parent.mkdir(parents=True, exist_ok=True)
+    args.output.write_text(json.dumps(result, indent=2) + "\n")
+    print_table(result)
+    return result
+
+
+if __name__ == "__main__":
+    main()
