@@ -9,12 +9,14 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import runpy
 import sys
 from pathlib import Path
 
 from systems.scenario import DEFAULT_SCENARIO, SCENARIOS_DIR, ScenarioError, load_scenario
 
 EXIT_BAD_INPUT = 2
+BENCHMARKS_DIR = Path(__file__).resolve().parent.parent / "benchmarks"
 
 log = logging.getLogger("primitives")
 
@@ -56,6 +58,14 @@ def _parser() -> argparse.ArgumentParser:
         help="do not start Meshcat nor write replay.html (faster)",
     )
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    bench = commands.add_parser(
+        "bench",
+        help="run a benchmark of benchmarks/ (prints a table, writes benchmarks/results/)",
+        description="Run benchmarks/NAME.py with the arguments that follow it.",
+    )
+    bench.add_argument("name", choices=sorted(p.stem for p in BENCHMARKS_DIR.glob("*.py")),
+                       help="the benchmark")
+    bench.add_argument("args", nargs=argparse.REMAINDER, help="its arguments (see NAME --help)")
     return parser
 
 
@@ -90,6 +100,19 @@ def _summary(metrics: dict) -> dict:
     return {k: metrics[k] for k in ("simulated_time", "wall_time", "task") if k in metrics}
 
 
+def _bench(args: argparse.Namespace) -> int:
+    script = BENCHMARKS_DIR / f"{args.name}.py"
+    saved = sys.argv
+    sys.argv = [str(script), *args.args]
+    try:
+        runpy.run_path(str(script), run_name="__main__")
+    except SystemExit as e:  # argparse's --help and errors
+        return int(e.code or 0)
+    finally:
+        sys.argv = saved
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     logging.basicConfig(
@@ -99,6 +122,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if args.command == "run":
             return _run(args)
+        if args.command == "bench":
+            return _bench(args)
     except ScenarioError as e:
         print(f"error: {e}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -183,3 +183,10 @@ def test_base_chain_loop_is_reported(write_scenario, capsys):
     b = write_scenario("base: a.yaml\n", name="b.yaml")
     assert main(["run", str(b), "--no-replay"]) == 2
     assert "loops back" in capsys.readouterr().err
+
+
+def test_bench_command_runs_a_benchmark_script(capsys):
+    assert main(["bench", "pulling_bounds", "--help"]) == 0
+    assert "Table 2.1" in capsys.readouterr().out
+    with pytest.raises(SystemExit):
+        main(["bench", "no_such_benchmark"])
