@@ -13,6 +13,7 @@ import runpy
 import sys
 from pathlib import Path
 
+from systems import modes_cli
 from systems.scenario import DEFAULT_SCENARIO, SCENARIOS_DIR, ScenarioError, load_scenario
 
 EXIT_BAD_INPUT = 2
@@ -58,6 +59,15 @@ def _parser() -> argparse.ArgumentParser:
         help="do not start Meshcat nor write replay.html (faster)",
     )
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    modes = commands.add_parser(
+        "modes",
+        help="enumerate the contact modes of a scene (thesis ch. 4)",
+        description=(
+            "Enumerate the cs-modes and ss-modes of a contact scene file (see "
+            "scenarios/contact_modes/). Exits with 2 and a one-line message on a bad scene."
+        ),
+    )
+    modes_cli.add_arguments(modes)
     bench = commands.add_parser(
         "bench",
         help="run a benchmark of benchmarks/ (prints a table, writes benchmarks/results/)",
@@ -124,6 +134,8 @@ def main(argv: list[str] | None = None) -> int:
             return _run(args)
         if args.command == "bench":
             return _bench(args)
+        if args.command == "modes":
+            return modes_cli.run(args)
     except ScenarioError as e:
         print(f"error: {e}", file=sys.stderr)
         return EXIT_BAD_INPUT

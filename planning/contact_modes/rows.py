@@ -101,6 +101,23 @@ def _cross2(p: np.ndarray, v: np.ndarray) -> np.ndarray:
     return p[:, 0] * v[:, 1] - p[:, 1] * v[:, 0]
 
 
+def tangent_directions(
+    normals: np.ndarray, tangent_planes: int = 2, tangents: np.ndarray | None = None
+) -> np.ndarray:
+    """Unit tangent directions (n, k, 3): t_j = cos(j pi/k) t_x + sin(j pi/k) t_y (eq. 4.3).
+
+    ``normals`` (n, 3) are unit; t_x is the given tangent projected on the contact plane, else the
+    projection of the first frame axis x, y not parallel to n; t_y = n x t_x.
+    """
+    k = int(tangent_planes)
+    if k < 0:
+        raise ValueError(f"tangent_planes must be >= 0, got {tangent_planes}")
+    tx = _tangent_x(normals, tangents)
+    ty = np.cross(normals, tx)
+    ang = np.arange(1, k + 1) * np.pi / max(k, 1)
+    return np.cos(ang)[None, :, None] * tx[:, None, :] + np.sin(ang)[None, :, None] * ty[:, None, :]
+
+
 def contact_rows_from_points(
     points: np.ndarray,
     normals: np.ndarray,
@@ -130,12 +147,7 @@ def contact_rows_from_points(
         tangent = np.column_stack([t, _cross2(pts, t)])[:, None, :]
         return ContactRows(normal, tangent, gap)
     k = 2 if tangent_planes is None else int(tangent_planes)
-    if k < 0:
-        raise ValueError(f"tangent_planes must be >= 0, got {tangent_planes}")
-    tx = _tangent_x(nrm, tangents)
-    ty = np.cross(nrm, tx)
-    ang = np.arange(1, k + 1) * np.pi / max(k, 1)
-    tj = np.cos(ang)[None, :, None] * tx[:, None, :] + np.sin(ang)[None, :, None] * ty[:, None, :]
+    tj = tangent_directions(nrm, k, tangents)
     normal = np.hstack([nrm, np.cross(pts, nrm)])
     tangent = np.concatenate([tj, np.cross(pts[:, None, :], tj)], axis=2)
     return ContactRows(normal, tangent.reshape(pts.shape[0], k, 6), gap)

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planning.geometry.hull import convex_hull_facets
+from planning.geometry.hull import convex_hull_facets, polygon_facets
 from planning.geometry.interior import cone_relative_interior
 from planning.geometry.lattice import face_lattice
 from planning.geometry.linalg import DEFAULT_TOL, as_matrix, normalize_rows, null_space, row_space
@@ -41,6 +41,28 @@ def _single_face(n: int, d: int, k: int) -> ConeFaces:
     )
 
 
+SIMPLICIAL_MAX = 16
+"""Largest number of independent free rows enumerated as a simplicial cone (2^m faces)."""
+
+
+def _simplicial_faces(c: np.ndarray, implicit: np.ndarray, free: np.ndarray,
+                      lineality: int) -> ConeFaces:
+    """Faces of a simplicial cone {z : C z >= 0}, C (m, m) invertible: every subset of rows.
+
+    Face j has the rows whose bit is clear in j tight (face 0: all tight, the last: none);
+    its sample solves C z = 1 on the other rows; covers drop one tight row.
+    """
+    m = free.size
+    j = np.arange(1 << m)
+    loose = ((j[:, None] >> np.arange(m)[None, :]) & 1).astype(bool)
+    tight = np.tile(implicit, (j.size, 1))
+    tight[:, free] = ~loose
+    samples = loose.astype(np.float64) @ np.linalg.inv(c).T
+    lo, bit = np.nonzero(~loose)
+    covers = np.column_stack([lo, lo | (1 << bit)]).astype(np.int64)
+    return ConeFaces(tight, lineality + loose.sum(axis=1), samples, covers)
+
+
 def cone_faces(a: np.ndarray, tol: float = DEFAULT_TOL) -> ConeFaces:
     """All faces of the cone {x : A x >= 0} (Theorem 4.1; degenerate cones included).
 
@@ -63,8 +85,15 @@ def cone_faces(a: np.ndarray, tol: float = DEFAULT_TOL) -> ConeFaces:
     c = b @ r_basis
     r = q.T @ r_full
     lineality = k_basis.shape[1] - r_basis.shape[1]
+    if free.size == r_basis.shape[1] and free.size <= SIMPLICIAL_MAX:
+        faces = _simplicial_faces(c, implicit, free, lineality)
+        return ConeFaces(faces.tight, faces.dims, faces.samples @ q.T, faces.covers)
     coords, basis, _ = cone_cross_section(c, r, tol)
-    hull = convex_hull_facets(coords, tol) if coords.shape[1] else None
+    hull = None
+    if coords.shape[1] == 2:  # A polygon: no Qhull call (small-case fast path).
+        hull = polygon_facets(coords, tol)
+    elif coords.shape[1]:
+        hull = convex_hull_facets(coords, tol)
     incidence = hull.incidence if hull else np.zeros((free.size, 0), dtype=bool)
     dim = hull.dimension if hull else 0
     lattice = face_lattice(incidence, dim)

@@ -76,3 +76,32 @@ def convex_hull_facets(points: np.ndarray, tol: float = DEFAULT_TOL) -> HullFace
     else:
         incidence, equations = _qhull(coords, htol)
     return HullFacets(incidence, equations, coords, dim, origin, basis)
+
+
+def polygon_facets(coords: np.ndarray, tol: float = DEFAULT_TOL) -> HullFacets:
+    """`convex_hull_facets` of points already in 2D coordinates (full-dimensional), without
+    Qhull: Andrew's monotone chain on the distinct points, edges as facets (fast for few points).
+    """
+    scale = max(1.0, float(np.abs(coords).max(initial=0.0)))
+    htol = 100.0 * tol * scale
+    pts = sorted({(float(x), float(y)) for x, y in coords})
+    hull: list[tuple[float, float]] = []
+    for sweep in (pts, pts[::-1]):
+        start = len(hull)
+        for p in sweep:
+            while len(hull) >= start + 2 and _turn(hull[-2], hull[-1], p) <= htol * scale:
+                hull.pop()
+            hull.append(p)
+        hull.pop()
+    v = np.array(hull)
+    v = v[np.linalg.norm(v - np.roll(v, 1, axis=0), axis=1) > htol]  # near-duplicate vertices
+    edge = np.roll(v, -1, axis=0) - v
+    normal = np.column_stack([edge[:, 1], -edge[:, 0]])  # outward for a counter-clockwise chain
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    equations = np.column_stack([normal, -np.sum(normal * v, axis=1)])
+    incidence = np.abs(coords @ equations[:, :2].T + equations[:, 2]) <= htol
+    return HullFacets(incidence, equations, coords, 2, np.zeros(2), np.eye(2))
+
+
+def _turn(a: tuple, b: tuple, c: tuple) -> float:
+    return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])

@@ -1,0 +1,144 @@
+"""Thesis Table 4.1: contact-mode enumeration times on Box-1/2/3, Quadruped, Arm-Box, Humanoid.
+
+    python benchmarks/contact_modes.py [--zonotope-cap 60] [--budget 0.5]
+
+Each case is a model scene of `scenarios/contact_modes/` whose contacts Drake finds
+(`planning.contact_modes.drake_rows`). Per case: d, contacts, cs-modes (convex hull,
+Algorithm 4) and all modes by the partial arrangement (section 4.6.2) and by zonotopes
+(Algorithm 5), each the median of repeated warm runs, next to the thesis' times (C++ on a
+16-thread i7-7820X) and their ratios (thesis / ours: > 1 means faster here). The zonotope
+method runs in a child process with a time cap; a case over the cap is reported as skipped.
+Writes `benchmarks/results/contact_modes.json`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing
+import os
+import platform
+import statistics
+import time
+from pathlib import Path
+
+from planning.contact_modes import ContactRows, enumerate_cs_modes, enumerate_modes
+from systems.modes_cli import SCENES_DIR, load_scene, scene_rows
+
+RESULTS = Path(__file__).resolve().parent / "results" / "contact_modes.json"
+
+# Thesis Table 4.1 (ms): cs-modes (convex hull), ss-modes by zonotope, ss-modes by partial.
+THESIS_MS = {
+    "Box-1": (0.3, 18.5, 0.6),
+    "Box-2": (0.7, 83.0, 4.8),
+    "Box-3": (2.5, 191.8, 42.5),
+    "Quadruped": (0.4, 106582.2, 26.0),
+    "Arm-Box": (0.5, 629.1, 9.8),
+    "Humanoid": (0.4, 107764.0, 37.4),
+}
+SCENES = {"Box-1": "box1", "Box-2": "box2", "Box-3": "box3", "Quadruped": "quadruped",
+          "Arm-Box": "arm_box", "Humanoid": "humanoid"}
+
+
+def median_time(fn, budget: float, min_runs: int = 5, max_runs: int = 200) -> tuple[float, object]:
+    """Median wall time (s) of warm runs of ``fn`` (one warm-up run first) and its result."""
+    result = fn()
+    times = []
+    start = time.perf_counter()
+    while len(times) < min_runs or (time.perf_counter() - start < budget and len(times) < max_runs):
+        t = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t)
+    return statistics.median(times), result
+
+
+def _zonotope_child(rows: ContactRows, budget: float, queue) -> None:
+    seconds, lattice = median_time(lambda: enumerate_modes(rows, method="zonotope"), budget,
+                                   min_runs=3)
+    queue.put((seconds, len(lattice)))
+
+
+def zonotope_time(rows: ContactRows, cap: float, budget: float) -> tuple[float | None, int | None]:
+    """(median seconds, mode count) of the zonotope method, or (None, None) past ``cap`` s."""
+    ctx = multiprocessing.get_context("fork")
+    queue = ctx.Queue()
+    child = ctx.Process(target=_zonotope_child, args=(rows, budget, queue))
+    child.start()
+    child.join(cap)
+    if child.is_alive():
+        child.terminate()
+        child.join()
+        return None, None
+    return queue.get(timeout=5)
+
+
+def run_case(name: str, cap: float, budget: float) -> dict:
+    """One row of the table: counts, median times (ms) and ratios thesis / ours."""
+    path = SCENES_DIR / f"{SCENES[name]}.yaml"
+    t = time.perf_counter()
+    rows = scene_rows(load_scene(path), path).rows
+    rows_ms = (time.perf_counter() - t) * 1e3
+    cs_s, cs = median_time(lambda: enumerate_cs_modes(rows), budget)
+    partial_s, lat = median_time(lambda: enumerate_modes(rows, method="partial"), budget)
+    zono_s, zono_n = zonotope_time(rows, cap, budget)
+    thesis_cs, thesis_zono, thesis_partial = THESIS_MS[name]
+    out = {"case": name, "scene": str(path.relative_to(SCENES_DIR.parent.parent)),
+           "d": rows.dimension, "contacts": rows.n_contacts, "cs_modes": len(cs),
+           "modes": len(lat), "rows_ms": rows_ms, "cs_ms": cs_s * 1e3,
+           "partial_ms": partial_s * 1e3, "thesis_ms": {"cs": thesis_cs, "zonotope": thesis_zono,
+                                                       "partial": thesis_partial}}
+    out["ratio_cs"] = thesis_cs / out["cs_ms"]
+    out["ratio_partial"] = thesis_partial / out["partial_ms"]
+    if zono_s is None:
+        out.update(zonotope_ms=None, ratio_zonotope=None,
+                   note=f"zonotope skipped: over the {cap:g} s cap")
+    else:
+        out.update(zonotope_ms=zono_s * 1e3, ratio_zonotope=thesis_zono / (zono_s * 1e3))
+        if zono_n != len(lat):
+            out["note"] = f"zonotope found {zono_n} modes, partial {len(lat)}"
+    return out
+
+
+def table(results: list[dict]) -> str:
+    """The printed table: ours (ms) / thesis (ms) and the ratio thesis / ours."""
+    head = (f"{'case':<10} {'d':>3} {'n':>3} {'cs':>4} {'modes':>6} | {'cs ms':>7} {'thesis':>6} "
+            f"{'x':>5} | {'partial':>8} {'thesis':>6} {'x':>5} | {'zonotope':>9} "
+            f"{'thesis':>9} {'x':>7}")
+    lines = [head, "-" * len(head)]
+    for r in results:
+        th = r["thesis_ms"]
+        zono = "skipped" if r["zonotope_ms"] is None else f"{r['zonotope_ms']:.2f}"
+        zx = "-" if r["ratio_zonotope"] is None else f"{r['ratio_zonotope']:.1f}"
+        lines.append(
+            f"{r['case']:<10} {r['d']:>3} {r['contacts']:>3} {r['cs_modes']:>4} {r['modes']:>6} | "
+            f"{r['cs_ms']:>7.3f} {th['cs']:>6.1f} {r['ratio_cs']:>5.2f} | "
+            f"{r['partial_ms']:>8.3f} {th['partial']:>6.1f} {r['ratio_partial']:>5.2f} | "
+            f"{zono:>9} {th['zonotope']:>9.1f} {zx:>7}")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--zonotope-cap", type=float, default=60.0,
+                        help="seconds allowed to the zonotope method per case (default 60)")
+    parser.add_argument("--budget", type=float, default=0.5,
+                        help="seconds of repeated runs per timing (default 0.5)")
+    parser.add_argument("--output", type=Path, default=RESULTS)
+    args = parser.parse_args(argv)
+    results = [run_case(name, args.zonotope_cap, args.budget) for name in THESIS_MS]
+    print(table(results))
+    for r in results:
+        if "note" in r:
+            print(f"note: {r['case']}: {r['note']}")
+    args.output.parent.mkdir(parents=True, exist_ok=True)
+    meta = {"machine": platform.processor() or platform.machine(), "load_average": os.getloadavg(),
+            "python":
+            platform.python_version(), "timing": "median of warm runs", "units": "ms",
+            "ratio": "thesis time / our time (> 1: faster than the thesis)"}
+    args.output.write_text(json.dumps({"meta": meta, "cases": results}, indent=2) + "\n")
+    print(f"wrote {args.output}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,432 @@
+"""`primitives modes SCENE.yaml`: contact modes of a scene (thesis chapter 4).
+
+A scene file is one of three kinds (`ModesScene`): contacts on one rigid body (`contacts`,
+rows of eqs. 4.1-4.4), raw rows (`normal_rows`, `tangent_rows`, `gaps`), or a Drake model
+scene (`directives`) whose contacts SceneGraph finds (`planning.contact_modes.drake_rows`).
+`add_arguments` and `run` are the subcommand's parser and body; `load_scene` and `scene_rows`
+are one import away for benchmarks and notebooks. Bad scene files raise `ModesSceneError`:
+one line naming the file and the field; `run` prints it as `error: ...` and returns 2.
+"""
+
+import argparse
+import dataclasses as dc
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+from pydrake.common.yaml import yaml_load_typed
+from pydrake.multibody.parsing import (
+    ModelDirective,
+    ModelDirectives,
+    Parser,
+    ProcessModelDirectives,
+)
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
+from pydrake.systems.framework import DiagramBuilder
+
+from planning.contact_modes import (
+    ContactRows,
+    brute_force_cs_modes,
+    brute_force_modes,
+    contact_rows_from_points,
+    enumerate_cs_modes,
+    enumerate_modes,
+)
+from planning.contact_modes.drake_rows import (
+    PlantContact,
+    contact_jacobians,
+    contact_rows_from_plant,
+)
+from systems.errors import ScenarioError
+from systems.models import configure_parser
+from systems.yaml_schema import SchemaError, check_node, compose
+
+EXIT_BAD_INPUT = 2
+SCENES_DIR = Path(__file__).resolve().parent.parent / "scenarios" / "contact_modes"
+METHODS = ("partial", "zonotope", "brute-force")
+
+
+class ModesSceneError(ScenarioError):
+    """A contact-mode scene file is malformed: one line naming the file and the field."""
+
+
+@dc.dataclass
+class ContactSpec:
+    """One point contact on the rigid body of a `contacts` scene (body frame)."""
+
+    # Contact point p in the body frame: 3 coordinates (2 in a 2D scene).
+    point: list[float] = dc.field(default_factory=list)
+    # Contact normal n pointing into the body (need not be unit length).
+    normal: list[float] = dc.field(default_factory=list)
+    # Optional first tangent direction t_x (3D only), projected on the contact plane; empty:
+    # the first of the body x, y axes not parallel to n.
+    tangent: list[float] = dc.field(default_factory=list)
+    # Gap phi >= 0 of a contact not yet touching (its constraint is N x >= -phi, section 4.7).
+    gap: float = 0.0
+
+
+@dc.dataclass
+class ModesScene:
+    """A contact-mode scene: exactly one of `contacts`, `normal_rows` or `directives`."""
+
+    # The scene's name (run folder); the file's stem when empty.
+    name: str = ""
+    # Dimension of a `contacts` scene: 3 (twist [v; w], d = 6) or 2 ([vx, vy, w], d = 3).
+    dimension: int = 3
+    # Tangent planes k per contact for `contacts` and `directives` scenes (eq. 4.3).
+    tangent_planes: int = 2
+    # Contacts on one rigid body, the twist taken at the body origin.
+    contacts: list[ContactSpec] = dc.field(default_factory=list)
+    # Raw normal rows N (n x d) of the generalized velocity.
+    normal_rows: list[list[float]] = dc.field(default_factory=list)
+    # Raw tangent rows T (n x k x d), k the same for every contact.
+    tangent_rows: list[list[list[float]]] = dc.field(default_factory=list)
+    # Gaps phi (n) of the raw rows; empty: all touching.
+    gaps: list[float] = dc.field(default_factory=list)
+    # Model scene: Drake model directives (add_model with default_free_body_pose and
+    # default_joint_positions; add_weld to the world makes a body fixed). Files are
+    # package://primitives/... URLs or paths relative to the scene file.
+    directives: list[ModelDirective] = dc.field(default_factory=list)
+    # Joints of a model scene whose velocity is locked at zero (their columns are zero).
+    locked_joints: list[str] = dc.field(default_factory=list)
+    # Pairs of a model scene closer than this (m) are contacts; their distance is the gap.
+    margin: float = 1e-4
+
+
+@dc.dataclass
+class SceneRows:
+    """The rows of a loaded scene and what is needed to draw them."""
+
+    rows: ContactRows  # Normal/tangent rows on the generalized velocity.
+    points: np.ndarray  # (n, 3) world position of each contact (for drawing).
+    velocity_maps: np.ndarray  # (n, 3, d): world velocity of contact i is velocity_maps[i] @ x.
+    # A model scene and its file (to rebuild it with a visualizer), else None.
+    model: tuple | None = None
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Adds the `modes` subcommand's arguments to ``parser``."""
+    parser.add_argument("scene", help="scene file, or the name of one in scenarios/contact_modes/")
+    parser.add_argument("--method", choices=METHODS, default="partial",
+                        help="ss-mode enumeration: partial arrangement (default), zonotope, or "
+                        "brute force (one LP per sign vector; small scenes only)")
+    parser.add_argument("--tangent-planes", type=int, default=None, metavar="K",
+                        help="tangent planes per contact (overrides the scene's tangent_planes)")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--show", action="store_true",
+                        help="write runs/<time>-modes-<scene>/replay.html stepping through modes")
+    parser.add_argument("--output-dir", type=Path, default=Path("runs"),
+                        help="folder for the --show run folder (default: runs)")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Runs `primitives modes`; 0 on success, 2 (and one `error:` line) on a bad scene."""
+    try:
+        return _run(args)
+    except ValueError as e:  # ModesSceneError and bad rows; never a traceback.
+        print(f"error: {' '.join(str(e).split())}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+
+def _run(args: argparse.Namespace) -> int:
+    seconds = {}
+    t = time.perf_counter()
+    path = resolve_scene_path(args.scene)
+    scene = load_scene(path)
+    seconds["load"] = time.perf_counter() - t
+    t = time.perf_counter()
+    built = scene_rows(scene, path, args.tangent_planes)
+    seconds["rows"] = time.perf_counter() - t
+    rows = built.rows
+    t = time.perf_counter()
+    cs = brute_force_cs_modes(rows) if args.method == "brute-force" else enumerate_cs_modes(rows)
+    seconds["cs_modes"] = time.perf_counter() - t
+    t = time.perf_counter()
+    lattice = brute_force_modes(rows) if args.method == "brute-force" else enumerate_modes(
+        rows, method=args.method)
+    seconds["modes"] = time.perf_counter() - t
+    out = {"scene": scene.name, "method": args.method, "dimension": rows.dimension,
+           "contacts": rows.n_contacts, "tangent_planes": rows.tangent_planes,
+           "cs_modes": len(cs), "modes": len(lattice), "mode_list": lattice.mode_list(),
+           "seconds": seconds}
+    if args.show:
+        t = time.perf_counter()
+        out["replay"] = str(write_replay(built, lattice, args.output_dir, scene.name))
+        seconds["show"] = time.perf_counter() - t
+    if args.json:
+        print(json.dumps(out))
+    else:
+        print(f"{scene.name}: d = {rows.dimension}, {rows.n_contacts} contacts, "
+              f"{len(cs)} cs-modes ({seconds['cs_modes'] * 1e3:.2f} ms), {len(lattice)} modes "
+              f"({seconds['modes'] * 1e3:.2f} ms, {args.method})")
+        if "replay" in out:
+            print(f"replay: {out['replay']}")
+    return 0
+
+
+def resolve_scene_path(name: str) -> Path:
+    """A path as given, else `scenarios/contact_modes/<name>[.yaml]`."""
+    for candidate in (Path(name), SCENES_DIR / name, SCENES_DIR / f"{name}.yaml"):
+        if candidate.is_file():
+            return candidate
+    raise ModesSceneError(f"{name}: no such scene file (nor in {SCENES_DIR})")
+
+
+def load_scene(path: str | Path) -> ModesScene:
+    """Reads and type-checks a scene file (Drake's yaml_load_typed after a schema check)."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as e:
+        raise ModesSceneError(f"{path}: cannot read the scene file ({e.strerror})") from None
+    try:
+        node = compose(text)
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None)
+        where = f":{mark.line + 1}" if mark else ""
+        problem = getattr(e, "problem", e)
+        raise ModesSceneError(f"{path}{where}: not valid YAML ({problem})") from None
+    if node is None or not isinstance(node, yaml.MappingNode):
+        raise ModesSceneError(f"{path}: (top level): expected a mapping of scene fields")
+    try:
+        check_node(node, ModesScene, "")
+        scene = yaml_load_typed(schema=ModesScene, data=yaml.serialize(node))
+    except SchemaError as e:
+        raise ModesSceneError(f"{path}:{e.line}: {e.field}: {e.message}") from None
+    except Exception as e:  # noqa: BLE001 - Drake raises RuntimeError/ValueError/TypeError.
+        raise ModesSceneError(f"{path}: {' '.join(str(e).split())}") from None
+    scene.name = scene.name or path.stem
+    _check_kind(scene, path)
+    return scene
+
+
+def _check_kind(scene: ModesScene, path: Path) -> None:
+    kinds = [k for k in ("contacts", "normal_rows", "directives") if getattr(scene, k)]
+    if len(kinds) != 1:
+        got = ", ".join(kinds) if kinds else "none"
+        raise ModesSceneError(f"{path}: (top level): expected exactly one of contacts, "
+                              f"normal_rows or directives; got {got}")
+    if scene.tangent_rows and not scene.normal_rows:
+        raise ModesSceneError(f"{path}: tangent_rows: given without normal_rows")
+
+
+def scene_rows(scene: ModesScene, path: Path, tangent_planes: int | None = None) -> SceneRows:
+    """The contact rows of a loaded scene (``tangent_planes`` overrides the scene's k)."""
+    k = scene.tangent_planes if tangent_planes is None else tangent_planes
+    if k < 0:
+        raise ModesSceneError(f"{path}: tangent_planes: expected >= 0, got {k}")
+    if scene.contacts:
+        return _point_rows(scene, path, k)
+    if scene.normal_rows:
+        return _raw_rows(scene, path, tangent_planes)
+    return _model_rows(scene, path, k)
+
+
+def _point_rows(scene: ModesScene, path: Path, k: int) -> SceneRows:
+    dim = scene.dimension
+    if dim not in (2, 3):
+        raise ModesSceneError(f"{path}: dimension: expected 2 or 3, got {dim}")
+    for i, c in enumerate(scene.contacts):
+        for name in ("point", "normal"):
+            if len(getattr(c, name)) != dim:
+                raise ModesSceneError(f"{path}: contacts[{i}].{name}: expected {dim} numbers, "
+                                      f"got {len(getattr(c, name))}")
+        if c.tangent and (dim == 2 or len(c.tangent) != 3):
+            raise ModesSceneError(f"{path}: contacts[{i}].tangent: expected 3 numbers (3D only)")
+        if not c.gap >= 0:
+            raise ModesSceneError(f"{path}: contacts[{i}].gap: expected >= 0, got {c.gap}")
+    pts = np.array([c.point for c in scene.contacts], float)
+    nrm = np.array([c.normal for c in scene.contacts], float)
+    tangents = _tangents(scene.contacts, nrm) if dim == 3 else None
+    gaps = np.array([c.gap for c in scene.contacts])
+    try:
+        rows = contact_rows_from_points(pts, nrm, tangents, None if dim == 2 else k, dim, gaps)
+    except ValueError as e:
+        raise ModesSceneError(f"{path}: contacts: {e}") from None
+    p3 = np.column_stack([pts, np.zeros(len(pts))]) if dim == 2 else pts
+    return SceneRows(rows, p3, _rigid_velocity_maps(p3, dim))
+
+
+def _tangents(contacts: list[ContactSpec], normals: np.ndarray) -> np.ndarray | None:
+    """Given tangents; contacts without one get the default axis (x, or y when n is along x)."""
+    if not any(c.tangent for c in contacts):
+        return None
+    unit = normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
+    out = []
+    for c, n in zip(contacts, unit, strict=True):
+        out.append(c.tangent if c.tangent else [0.0, 1.0, 0.0] if abs(n[0]) > 1 - 1e-9
+                   else [1.0, 0.0, 0.0])
+    return np.array(out, float)
+
+
+def _rigid_velocity_maps(points: np.ndarray, dim: int) -> np.ndarray:
+    """Point velocity v + w x p of the twist x = [v; w] (3D) or [vx, vy, w] (2D), (n, 3, d)."""
+    n = len(points)
+    if dim == 2:
+        maps = np.zeros((n, 3, 3))
+        maps[:, 0, 0] = maps[:, 1, 1] = 1.0
+        maps[:, 0, 2], maps[:, 1, 2] = -points[:, 1], points[:, 0]
+        return maps
+    maps = np.zeros((n, 3, 6))
+    maps[:, :, :3] = np.eye(3)
+    px, py, pz = points.T
+    z = np.zeros(n)
+    maps[:, :, 3:] = -np.stack([np.stack([z, -pz, py], 1), np.stack([pz, z, -px], 1),
+                                np.stack([-py, px, z], 1)], 1)
+    return maps
+
+
+def _raw_rows(scene: ModesScene, path: Path, k_override: int | None) -> SceneRows:
+    try:
+        normal = np.array(scene.normal_rows, dtype=float)
+        n = normal.shape[0]
+        tangent = (np.array(scene.tangent_rows, dtype=float) if scene.tangent_rows
+                   else np.zeros((n, 0, normal.shape[1] if normal.ndim == 2 else 0)))
+    except ValueError:
+        raise ModesSceneError(f"{path}: normal_rows/tangent_rows: rows of unequal length") from None
+    if k_override is not None and tangent.ndim == 3 and tangent.shape[1] != k_override:
+        raise ModesSceneError(f"{path}: tangent_rows: --tangent-planes {k_override} does not "
+                              f"match the file's {tangent.shape[1]} tangent rows per contact")
+    try:
+        rows = ContactRows(normal, tangent, np.array(scene.gaps, float) if scene.gaps else None)
+    except ValueError as e:
+        raise ModesSceneError(f"{path}: normal_rows/tangent_rows/gaps: {e}") from None
+    points = np.column_stack([1.5 * np.arange(n), np.zeros(n), np.zeros(n)])
+    maps = np.zeros((n, 3, rows.dimension))  # Drawn as (T_1 x, T_2 x, N x) at a row of points.
+    maps[:, 2] = rows.normal
+    maps[:, : min(2, rows.tangent_planes)] = rows.tangent[:, :2]
+    return SceneRows(rows, points, maps)
+
+
+def build_model_scene(scene: ModesScene, path: Path, meshcat=None):
+    """(diagram, plant, plant context) of a model scene; with ``meshcat``, a visualizer too."""
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlantSceneGraph(builder, 0.0)
+    parser = configure_parser(Parser(plant))
+    directives = [_resolved(d, path, i) for i, d in enumerate(scene.directives)]
+    try:
+        ProcessModelDirectives(ModelDirectives(directives=directives), plant, parser)
+        plant.Finalize()
+    except Exception as e:  # noqa: BLE001 - Drake's parser raises RuntimeError.
+        raise ModesSceneError(f"{path}: directives: {' '.join(str(e).split())}") from None
+    if meshcat is not None:
+        from pydrake.visualization import AddDefaultVisualization
+
+        AddDefaultVisualization(builder, meshcat)
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    for name in scene.locked_joints:
+        if not plant.HasJointNamed(name):
+            raise ModesSceneError(f"{path}: locked_joints: no joint named '{name}'")
+        plant.GetJointByName(name).Lock(plant_context)
+    return diagram, plant, context
+
+
+def _resolved(directive: ModelDirective, path: Path, i: int) -> ModelDirective:
+    """Relative model files made absolute (file:// URLs); missing files are errors."""
+    for kind in ("add_model", "add_directives"):
+        item = getattr(directive, kind)
+        if item is None or item.file.startswith("package://"):
+            continue
+        file = Path(item.file.removeprefix("file://"))
+        file = file if file.is_absolute() else (path.parent / file).resolve()
+        if not file.is_file():
+            raise ModesSceneError(f"{path}: directives[{i}].{kind}.file: no such file '{file}'")
+        item.file = f"file://{file}"
+    return directive
+
+
+def _model_rows(scene: ModesScene, path: Path, k: int) -> SceneRows:
+    diagram, plant, context = build_model_scene(scene, path)
+    plant_context = plant.GetMyContextFromRoot(context)
+    try:
+        found = contact_rows_from_plant(plant, plant_context, k, scene.margin)
+    except ValueError as e:
+        raise ModesSceneError(f"{path}: directives: {e}") from None
+    return SceneRows(found.rows, _contact_points(found.contacts),
+                     _model_velocity_maps(plant, plant_context, found.contacts),
+                     (scene, path))
+
+
+def _contact_points(contacts: list[PlantContact]) -> np.ndarray:
+    return np.array([c.point_a for c in contacts]).reshape(-1, 3)
+
+
+def _model_velocity_maps(plant, plant_context, contacts: list[PlantContact]) -> np.ndarray:
+    if not contacts:
+        return np.zeros((0, 3, plant.num_velocities()))
+    return contact_jacobians(plant, plant_context, contacts)
+
+
+ARROW_COLORS = {"contacting": (1.0, 0.85, 0.0, 1.0), "separating": (0.6, 0.2, 0.8, 1.0)}
+"""Thesis Figure 4-10: yellow arrows for contacting contacts, purple for separating ones."""
+
+
+def make_run_folder(root: Path, name: str) -> Path:
+    """A new folder `root/<time>-modes-<name>`, never one that exists."""
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    folder, suffix = root / f"{stamp}-modes-{name}", 1
+    while folder.exists():
+        suffix += 1
+        folder = root / f"{stamp}-modes-{name}-{suffix}"
+    folder.mkdir(parents=True)
+    return folder
+
+
+def write_replay(built: SceneRows, lattice, output_dir: Path, name: str) -> Path:
+    """Writes `replay.html`: one second per mode, each contact's velocity for the mode's sample
+    velocity drawn as an arrow (yellow: contacting, purple: separating). Returns its path."""
+    from pydrake.geometry import Meshcat, MeshcatParams
+
+    meshcat = Meshcat(MeshcatParams(host="localhost"))
+    if built.model is not None:
+        diagram, _, context = build_model_scene(*built.model, meshcat=meshcat)
+        diagram.ForcedPublish(context)
+    length = 0.25 * max(float(np.ptp(built.points, axis=0).max(initial=0.0)), 1.0)
+    center = built.points.mean(axis=0) if len(built.points) else np.zeros(3)
+    meshcat.SetCameraPose(center + 4 * length * np.array([2.0, -3.0, 2.0]), center)
+    _add_arrows(meshcat, built.points, length)
+    meshcat.StartRecording(frames_per_second=1.0, set_visualizations_while_recording=False)
+    for m in range(len(lattice)):
+        _draw_mode(meshcat, built, lattice, m, length)
+    meshcat.StopRecording()
+    meshcat.PublishRecording()
+    folder = make_run_folder(Path(output_dir), name)
+    (folder / "replay.html").write_text(meshcat.StaticHtml())
+    return folder / "replay.html"
+
+
+def _add_arrows(meshcat, points: np.ndarray, length: float) -> None:
+    from pydrake.geometry import Cylinder, Rgba, Sphere
+    from pydrake.math import RigidTransform
+
+    radius = 0.04 * length
+    for i, p in enumerate(points):
+        meshcat.SetObject(f"/modes/c{i}/point", Sphere(1.5 * radius), Rgba(0.1, 0.1, 0.1, 1))
+        meshcat.SetTransform(f"/modes/c{i}/point", RigidTransform(p))
+        for kind, rgba in ARROW_COLORS.items():
+            meshcat.SetObject(f"/modes/c{i}/{kind}/shaft", Cylinder(radius, 1.0), Rgba(*rgba))
+            meshcat.SetTransform(f"/modes/c{i}/{kind}/shaft", RigidTransform([0, 0, 0.5]))
+
+
+def _draw_mode(meshcat, built: SceneRows, lattice, m: int, length: float) -> None:
+    from pydrake.math import RigidTransform, RotationMatrix
+
+    vel = built.velocity_maps @ lattice.samples[m]
+    norms = np.linalg.norm(vel, axis=1)
+    scale = length / norms.max() if norms.max() > 1e-12 else 0.0
+    for i, p in enumerate(built.points):
+        kind = "separating" if lattice.separating[m, i] else "contacting"
+        other = "contacting" if kind == "separating" else "separating"
+        shown = norms[i] * scale > 1e-3 * length
+        rot = RotationMatrix.MakeFromOneVector(vel[i] if shown else [0, 0, 1.0], 2)
+        path = f"/modes/c{i}/{kind}"
+        meshcat.SetTransform(path, RigidTransform(rot, p), time_in_recording=float(m))
+        meshcat.SetProperty(path, "scale", [1.0, 1.0, max(norms[i] * scale, 1e-6)],
+                            time_in_recording=float(m))
+        meshcat.SetProperty(path, "visible", bool(shown), time_in_recording=float(m))
+        meshcat.SetProperty(f"/modes/c{i}/{other}", "visible", False, time_in_recording=float(m))
