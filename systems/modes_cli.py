@@ -17,7 +17,6 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from pydrake.common.yaml import yaml_load_typed
 from pydrake.multibody.parsing import (
     ModelDirective,
     ModelDirectives,
@@ -42,7 +41,7 @@ from planning.contact_modes.drake_rows import (
 )
 from systems.errors import ScenarioError
 from systems.models import configure_parser
-from systems.yaml_schema import SchemaError, check_node, compose
+from systems.yaml_schema import load_checked, read_checked
 
 EXIT_BAD_INPUT = 2
 SCENES_DIR = Path(__file__).resolve().parent.parent / "scenarios" / "contact_modes"
@@ -178,26 +177,10 @@ def resolve_scene_path(name: str) -> Path:
 def load_scene(path: str | Path) -> ModesScene:
     """Reads and type-checks a scene file (Drake's yaml_load_typed after a schema check)."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as e:
-        raise ModesSceneError(f"{path}: cannot read the scene file ({e.strerror})") from None
-    try:
-        node = compose(text)
-    except yaml.YAMLError as e:
-        mark = getattr(e, "problem_mark", None)
-        where = f":{mark.line + 1}" if mark else ""
-        problem = getattr(e, "problem", e)
-        raise ModesSceneError(f"{path}{where}: not valid YAML ({problem})") from None
+    node = read_checked(path, ModesScene, ModesSceneError, "scene file")
     if node is None or not isinstance(node, yaml.MappingNode):
         raise ModesSceneError(f"{path}: (top level): expected a mapping of scene fields")
-    try:
-        check_node(node, ModesScene, "")
-        scene = yaml_load_typed(schema=ModesScene, data=yaml.serialize(node))
-    except SchemaError as e:
-        raise ModesSceneError(f"{path}:{e.line}: {e.field}: {e.message}") from None
-    except Exception as e:  # noqa: BLE001 - Drake raises RuntimeError/ValueError/TypeError.
-        raise ModesSceneError(f"{path}: {' '.join(str(e).split())}") from None
+    scene = load_checked(path, node, ModesScene, ModesSceneError)
     scene.name = scene.name or path.stem
     _check_kind(scene, path)
     return scene

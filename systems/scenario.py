@@ -13,7 +13,7 @@ from pathlib import Path
 
 import yaml
 from pydrake.common.schema import Transform
-from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+from pydrake.common.yaml import yaml_dump_typed
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.parsing import ModelDirective, PackageMap
 from pydrake.multibody.plant import MultibodyPlantConfig
@@ -27,7 +27,7 @@ from systems.models import PACKAGE_NAME, models_dir
 from systems.planned_pull import PlannedPull
 from systems.pull_controller import StraightPull
 from systems.support import SupportPads
-from systems.yaml_schema import SchemaError, check_node, compose
+from systems.yaml_schema import load_checked, read_checked
 
 SCENARIOS_DIR = Path(__file__).resolve().parent.parent / "scenarios"
 DEFAULT_SCENARIO = SCENARIOS_DIR / "default.yaml"
@@ -96,11 +96,7 @@ def dump_scenario(scenario: Scenario) -> str:
 def _load_chain(path: Path, seen: tuple[Path, ...]) -> Scenario:
     if path in seen:
         raise ScenarioError(f"{path}: base: the chain of base files loops back to this file")
-    try:
-        text = path.read_text()
-    except OSError as e:
-        raise ScenarioError(f"{path}: cannot read the scenario file ({e.strerror})") from None
-    node = _checked_node(path, text)
+    node = read_checked(path, Scenario, ScenarioError, "scenario file")
     base = _base_of(node)
     defaults = Scenario()
     if base:
@@ -108,30 +104,9 @@ def _load_chain(path: Path, seen: tuple[Path, ...]) -> Scenario:
         if not base_path.is_file():
             raise ScenarioError(f"{path}: base: no such scenario file '{base}'")
         defaults = _load_chain(base_path, (*seen, path))
-    data = yaml.serialize(node) if node is not None else text
-    try:
-        scenario = yaml_load_typed(schema=Scenario, data=data, defaults=defaults)
-    except Exception as e:  # noqa: BLE001 - Drake raises RuntimeError/ValueError/TypeError.
-        message = " ".join(str(e).split())
-        raise ScenarioError(f"{path}: {message}") from None
+    scenario = load_checked(path, node, Scenario, ScenarioError, defaults)
     scenario.base = base
     return scenario
-
-
-def _checked_node(path: Path, text: str) -> yaml.Node | None:
-    try:
-        node = compose(text)
-    except yaml.YAMLError as e:
-        mark = getattr(e, "problem_mark", None)
-        where = f":{mark.line + 1}" if mark else ""
-        raise ScenarioError(f"{path}{where}: not valid YAML ({getattr(e, 'problem', e)})") from None
-    if node is None:
-        return None
-    try:
-        check_node(node, Scenario, "")
-    except SchemaError as e:
-        raise ScenarioError(f"{path}:{e.line}: {e.field}: {e.message}") from None
-    return node
 
 
 def _base_of(node: yaml.Node | None) -> str:

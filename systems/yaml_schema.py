@@ -12,8 +12,10 @@ from __future__ import annotations
 import dataclasses as dc
 import types
 import typing
+from pathlib import Path
 
 import yaml
+from pydrake.common.yaml import yaml_load_typed
 
 
 class SchemaError(ValueError):
@@ -156,3 +158,40 @@ def _is_plain_name(name: str) -> bool:
 
 def _join(path: str, key: str) -> str:
     return f"{path}.{key}" if path else str(key)
+
+
+def read_checked(path: Path, schema: type, error: type[ValueError], what: str) -> yaml.Node | None:
+    """Reads the YAML file `path` and checks it against `schema` (normalizing it for
+    `load_checked`); every problem raises `error` with one line naming the file, the line
+    and the field. `what` names the kind of file in messages ("scenario file")."""
+    try:
+        text = path.read_text()
+    except OSError as e:
+        raise error(f"{path}: cannot read the {what} ({e.strerror})") from None
+    try:
+        node = compose(text)
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None)
+        where = f":{mark.line + 1}" if mark else ""
+        raise error(f"{path}{where}: not valid YAML ({getattr(e, 'problem', e)})") from None
+    if node is None:
+        return None
+    try:
+        check_node(node, schema, "")
+    except SchemaError as e:
+        raise error(f"{path}:{e.line}: {e.field}: {e.message}") from None
+    return node
+
+
+def load_checked(
+    path: Path, node: yaml.Node | None, schema: type, error: type[ValueError],
+    defaults: object | None = None,
+) -> object:
+    """Drake's `yaml_load_typed` of a node from `read_checked`, over `defaults`; its errors
+    become `error` with the file's name."""
+    if node is None:
+        return defaults if defaults is not None else schema()
+    try:
+        return yaml_load_typed(schema=schema, data=yaml.serialize(node), defaults=defaults)
+    except Exception as e:  # noqa: BLE001 - Drake raises RuntimeError/ValueError/TypeError.
+        raise error(f"{path}: {' '.join(str(e).split())}") from None
