@@ -13,8 +13,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from planning.contact_modes.lattice import ModeLattice
+from planning.contact_modes.partial import partial_modes
 from planning.contact_modes.rows import ContactRows
-from planning.contact_modes.ss_modes import all_modes_partial, merge_pieces, ss_modes
+from planning.contact_modes.ss_modes import ss_modes
 from planning.geometry.cone import cone_faces
 from planning.geometry.linalg import DEFAULT_TOL, row_space
 from planning.geometry.matroid import matroid_components
@@ -64,18 +65,14 @@ def enumerate_cs_modes(rows: ContactRows, tol: float = DEFAULT_TOL) -> CsModes:
 
 
 def _component(normal: np.ndarray, tangent: np.ndarray, method: str, homog: bool, tol: float):
-    """Modes of one matroid component (its rows expressed on their row space)."""
+    """Modes of one matroid component (its rows expressed on their row space), one cs-mode at
+    a time (methods 'partial-cs' and 'zonotope')."""
     n, k, d = tangent.shape
     basis = row_space(np.vstack([normal, tangent.reshape(-1, d)]), d, tol)
     if basis.shape[1] == 0:
         z = np.zeros((1, n), dtype=bool)
         return z, np.zeros((1, n, k), np.int8), np.zeros((1, d)), np.zeros(1, np.int64)
     nr, tr = normal @ basis, tangent @ basis
-    if method == "partial":
-        pieces = all_modes_partial(nr, tr, tol)
-        keep = pieces[0][:, -1] if homog else np.ones(len(pieces[0]), dtype=bool)
-        sep, tan, x, dims = merge_pieces(*pieces, keep)
-        return sep, tan, x @ basis.T, dims
     faces = cone_faces(nr, tol)
     seps, tans, xs, dims = [], [], [], []
     for j in range(len(faces)):
@@ -130,6 +127,19 @@ def enumerate_modes(
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
     normal, tangent, lifted = lift(rows)
+    n = rows.n_contacts
+    d = tangent.shape[2]
+    if method == "partial":
+        modes, rank_all = partial_modes(normal, tangent, lifted, tol)
+        dims = modes.dims + d - rank_all - (1 if lifted else 0)
+        sep = np.ascontiguousarray(modes.code[:, :n, 0] > 0)
+        tan = np.ascontiguousarray(modes.code[:, :n, 1:])
+        return ModeLattice(sep, tan, _unlift(modes.samples, lifted), dims)
+    return _sorted(_per_cs_mode(normal, tangent, lifted, method, n, tol))
+
+
+def _per_cs_mode(normal, tangent, lifted: bool, method: str, n: int, tol: float) -> ModeLattice:
+    """Modes by one sliding/sticking enumeration per cs-mode and matroid component."""
     n_all, k, d = tangent.shape
     all_rows = np.vstack([normal, tangent.reshape(-1, d)])
     labels = matroid_components(all_rows, np.concatenate([np.arange(n_all),
@@ -142,8 +152,7 @@ def enumerate_modes(
     sep, tan, samples, dims = _combine(parts, groups, normal, tangent)
     rank_all = row_space(all_rows, d, tol).shape[1]
     dims = dims + d - rank_all - (1 if lifted else 0)
-    n = rows.n_contacts
-    return _sorted(ModeLattice(sep[:, :n], tan[:, :n], _unlift(samples, lifted), dims))
+    return ModeLattice(sep[:, :n], tan[:, :n], _unlift(samples, lifted), dims)
 
 
 def _sorted(lat: ModeLattice) -> ModeLattice:

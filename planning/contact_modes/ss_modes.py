@@ -10,9 +10,8 @@ from __future__ import annotations
 import numpy as np
 
 from planning.geometry.arrangement import build_arrangement
-from planning.geometry.linalg import DEFAULT_TOL, normalize_rows, null_space, row_space
+from planning.geometry.linalg import DEFAULT_TOL, null_space
 from planning.geometry.matroid import preprocess
-from planning.geometry.signs import unique_rows
 from planning.geometry.zonotope import zonotope_faces
 
 
@@ -55,47 +54,3 @@ def ss_modes(
     samples = points[valid] @ (kernel @ pre.basis).T
     dims = fdims[valid] + kernel.shape[1] - dm
     return full.reshape(-1, int(contacting.sum()), k), samples, dims
-
-
-def all_modes_partial(
-    normal: np.ndarray, tangent: np.ndarray, tol: float = DEFAULT_TOL
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Every mode at once from one partial arrangement over the cone {N x >= 0} (section 4.6.2).
-
-    Instead of one arrangement per cs-mode, all normals are inserted as one-sided hyperplanes and
-    each tangent row T_ij cuts only the faces where contact i touches (N_i x = 0), so every face
-    of the final structure is a piece of one mode. Returns (separating (F, n), tangent signs
-    (F, n, k), samples (F, D), dims (F,), mode id (F,)): pieces of the same mode share an id.
-    """
-    n, k, d = tangent.shape
-    rows = np.vstack([normal, tangent.reshape(-1, d)])
-    unit, zero = normalize_rows(rows, tol)
-    nz = np.flatnonzero(~zero)
-    basis = row_space(unit[nz], d, tol)
-    if nz.size == 0 or basis.shape[1] == 0:
-        sep = np.zeros((1, n), dtype=bool)
-        z = np.zeros(1, np.int64)
-        return sep, np.zeros((1, n, k), np.int8), np.zeros((1, d)), z, z
-    reduced, _ = normalize_rows(unit[nz] @ basis, tol)
-    position = np.full(rows.shape[0], -1)
-    position[nz] = np.arange(nz.size)
-    contact_of = np.concatenate([np.arange(n), np.repeat(np.arange(n), k)])
-    scope = np.where(np.arange(rows.shape[0]) < n, -1, position[contact_of])[nz]
-    arr = build_arrangement(reduced, nz < n, tol, scope)
-    signs = np.zeros((arr.signs.shape[0], rows.shape[0]), dtype=np.int8)
-    signs[:, nz] = arr.signs
-    sep = signs[:, :n] > 0
-    tan = signs[:, n:].reshape(-1, n, k) * (~sep)[:, :, None]
-    code = np.concatenate([sep[:, :, None].astype(np.int8), tan], axis=2).reshape(len(sep), -1)
-    _, mode_id = unique_rows(code)
-    samples = arr.interior_points() @ basis.T
-    return sep, tan.astype(np.int8), samples, arr.dims + d - basis.shape[1], mode_id.ravel()
-
-
-def merge_pieces(sep, tan, samples, dims, mode_id, keep: np.ndarray):
-    """One entry per mode among the kept pieces: the highest-dimensional piece represents it."""
-    idx = np.flatnonzero(keep)
-    idx = idx[np.argsort(-dims[idx], kind="stable")]
-    _, first = np.unique(np.asarray(mode_id)[idx], return_index=True)
-    pick = idx[first]
-    return sep[pick], tan[pick], samples[pick], dims[pick]

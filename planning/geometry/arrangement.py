@@ -6,11 +6,14 @@ hyperplane h colours the rays by the sign of h (dot products only, the robustnes
 step 4 of Algorithm 6), splits the faces that have rays on both sides and creates one new ray per
 split 2-face. A one-sided hyperplane (a separating normal constraint, h x >= 0) also deletes
 everything on its negative side: this is the "partial" arrangement of Figure 4-9.
+
+The insertion loop only updates rays, incidences and dimensions; the sign vectors of all faces
+are read off the final rays at the end (a face's sign for h is the sign of h on its rays), which
+keeps the per-insertion work to a few vectorised operations.
 """
 
 from __future__ import annotations
 
-import itertools
 from dataclasses import dataclass
 
 import numpy as np
@@ -36,36 +39,124 @@ class Arrangement:
         return self.incidence @ self.rays
 
 
+@dataclass
+class _Faces:
+    """The working state of an insertion: rays, ray incidence, dims and each face's parent."""
+
+    rays: np.ndarray
+    incidence: np.ndarray
+    dims: np.ndarray
+    parent: np.ndarray | None = None
+
+
+def _orthant_pattern(one_sided: np.ndarray) -> np.ndarray:
+    """All sign rows with entries in {0, +} (one-sided) or {-, 0, +}, in lexicographic order."""
+    levels = tuple(np.where(one_sided, 2, 3).tolist())
+    count = int(np.prod(levels)) if levels else 1
+    digits = np.array(np.unravel_index(np.arange(count), levels), dtype=np.int8).reshape(
+        len(levels), count)
+    return digits.T - (~one_sided).astype(np.int8)
+
+
 def initial_arrangement(basis: np.ndarray, one_sided: np.ndarray) -> Arrangement:
     """Arrangement of D linearly independent hyperplanes (rows of ``basis``), step 3 of Alg. 6.
 
     One-sided rows only take signs 0, +, so there are 2^{d_s} 3^{D - d_s} faces; each face is
     the open orthant cone spanned by the rays B^{-1}(+-e_j) of its nonzero coordinates.
     """
-    d = basis.shape[0]
+    one_sided = np.asarray(one_sided, dtype=bool)
+    pattern = _orthant_pattern(one_sided)
     inv = np.linalg.inv(basis)
-    choices = [(0, 1) if s else (-1, 0, 1) for s in one_sided]
-    pattern = np.array(list(itertools.product(*choices)), dtype=np.int8).reshape(-1, d)
-    ray_list, cols = [], []
-    for j in range(d):
-        for sgn in (1, -1):
-            if sgn == -1 and one_sided[j]:
-                continue
-            v = sgn * inv[:, j]
-            ray_list.append(v / np.linalg.norm(v))
-            cols.append(pattern[:, j] == sgn)
-    rays = np.array(ray_list).reshape(-1, d)
-    incidence = np.array(cols, dtype=np.float64).reshape(len(cols), -1).T
-    dims = np.count_nonzero(pattern, axis=1)
-    return Arrangement(rays, incidence, dims, pattern.copy())
+    unit = inv / np.sqrt(np.einsum("ij,ij->j", inv, inv))
+    # Rays: +column j for every j, then -column j for the two-sided j.
+    two = (~one_sided).nonzero()[0]
+    rays = np.concatenate([unit.T, -unit[:, two].T])
+    cols = np.concatenate([np.arange(one_sided.shape[0]), two])
+    side = np.concatenate([np.ones(one_sided.shape[0], np.int8), -np.ones(two.size, np.int8)])
+    incidence = (pattern[:, cols] == side).astype(np.float64)
+    dims = (incidence @ np.ones(cols.size)).astype(np.int64)
+    return Arrangement(rays, incidence, dims, pattern)
 
 
-def _new_rays(arr: Arrangement, split2: np.ndarray, v: np.ndarray) -> np.ndarray:
-    inc = arr.incidence[split2] > 0.5
-    pos = np.argmax(inc & (v > 0)[None, :], axis=1)
-    neg = np.argmax(inc & (v < 0)[None, :], axis=1)
-    new = -v[neg][:, None] * arr.rays[pos] + v[pos][:, None] * arr.rays[neg]
-    return new / np.linalg.norm(new, axis=1, keepdims=True)
+def _new_rays(incidence2: np.ndarray, rays: np.ndarray, v: np.ndarray, tol: float) -> np.ndarray:
+    """One ray on h per split 2-face (rows of ``incidence2``): with rays a, b on either side,
+    the positive combination a/|h a| + b/|h b|, on which h vanishes (the two rays of a split
+    2-face both have |h r| > tol, so flooring |h r| at tol for the others changes nothing)."""
+    new = incidence2 @ (rays / np.maximum(np.abs(v), tol)[:, None])
+    return new / np.sqrt(np.einsum("ij,ij->i", new, new))[:, None]
+
+
+def _split_faces(faces: _Faces, sidx: np.ndarray, pos: np.ndarray, neg: np.ndarray,
+                 v: np.ndarray, tol: float) -> _Faces:
+    """Two-sided cut: each split face becomes its + part (in place), its - part and its 0 part
+    (appended), each with the new rays of the split 2-faces in its closure."""
+    inc, (f, r) = faces.incidence, faces.incidence.shape
+    two = inc[sidx[faces.dims[sidx] == 2]]
+    q, s = two.shape[0], sidx.shape[0]
+    out = np.empty((f + 2 * s, r + q))
+    out[:f, :r] = inc
+    out[:f, r:] = (inc @ two.T) > 1.5
+    sub = out[sidx]
+    out[sidx, :r] *= ~neg
+    np.multiply(sub[:, :r], ~pos, out=out[f : f + s, :r])
+    np.multiply(sub[:, :r], ~(pos | neg), out=out[f + s :, :r])
+    out[f : f + s, r:] = sub[:, r:]
+    out[f + s :, r:] = sub[:, r:]
+    sdims = faces.dims[sidx]
+    return _Faces(np.concatenate([faces.rays, _new_rays(two, faces.rays, v, tol)]), out,
+                  np.concatenate([faces.dims, sdims, sdims - 1]),
+                  np.concatenate([np.arange(f), sidx, sidx]))
+
+
+def _split_one_sided(faces: _Faces, sidx: np.ndarray, keep: np.ndarray, pos: np.ndarray,
+                     neg: np.ndarray, v: np.ndarray, tol: float) -> _Faces:
+    """One-sided cut: faces on the negative side and negative rays go; each split face keeps its
+    + part (the face minus its negative rays) and gains its 0 part."""
+    inc = faces.incidence
+    two = inc[sidx[faces.dims[sidx] == 2]]
+    contains = (inc @ two.T) > 1.5
+    live = ~neg
+    r, q, nk, s = int(np.count_nonzero(live)), two.shape[0], keep.shape[0], sidx.shape[0]
+    out = np.empty((nk + s, r + q))
+    out[:nk, :r] = inc[keep][:, live]
+    out[:nk, r:] = contains[keep]
+    out[nk:, :r] = inc[sidx][:, live] * ~pos[live]
+    out[nk:, r:] = contains[sidx]
+    rays = np.concatenate([faces.rays[live], _new_rays(two, faces.rays, v, tol)])
+    return _Faces(rays, out, np.concatenate([faces.dims[keep], faces.dims[sidx] - 1]),
+                  np.concatenate([keep, sidx]))
+
+
+def _cut(
+    faces: _Faces, h: np.ndarray, one_sided: bool, tol: float, region: np.ndarray | None
+) -> _Faces:
+    """Split the faces crossed by h x = 0; ``parent`` maps output faces to input faces."""
+    v = faces.rays @ h
+    pos, neg = v > tol, v < -tol
+    inc = faces.incidence
+    has_pos, has_neg = inc @ pos > 0.5, inc @ neg > 0.5
+    split = has_pos & has_neg
+    if region is not None:
+        split &= region
+    sidx = split.nonzero()[0]
+    if not one_sided:
+        if sidx.size == 0:
+            return _Faces(faces.rays, inc, faces.dims, np.arange(inc.shape[0]))
+        return _split_faces(faces, sidx, pos, neg, v, tol)
+    keep = (~has_neg | split).nonzero()[0]
+    if sidx.size == 0:
+        return _Faces(faces.rays[~neg], inc[keep][:, ~neg], faces.dims[keep], keep)
+    return _split_one_sided(faces, sidx, keep, pos, neg, v, tol)
+
+
+def ray_signs(arr_rays: np.ndarray, incidence: np.ndarray, rows: np.ndarray,
+              tol: float = DEFAULT_TOL) -> np.ndarray:
+    """Signs (f, m) of ``rows`` on the faces: + if some ray of the face is positive, - if some is
+    negative, 0 if both or none (a face uncut by a row lies on one side of it)."""
+    v = arr_rays @ rows.T
+    pos = (incidence @ (v > tol)) > 0.5
+    neg = (incidence @ (v < -tol)) > 0.5
+    return pos.astype(np.int8) - neg.astype(np.int8)
 
 
 def insert_hyperplane(
@@ -80,49 +171,12 @@ def insert_hyperplane(
     ``region`` (bool per face, a closed union of faces) limits the cut to those faces: faces
     outside keep their shape (and get sign 0 for h) but gain the new rays in their closure.
     """
-    v = arr.rays @ h
-    v[np.abs(v) <= tol] = 0.0
-    pos_r, neg_r = (v > 0).astype(np.float64), (v < 0).astype(np.float64)
-    has_pos, has_neg = arr.incidence @ pos_r > 0.5, arr.incidence @ neg_r > 0.5
-    split = has_pos & has_neg
-    base = np.where(has_pos, 1, np.where(has_neg, -1, 0)).astype(np.int8)
+    out = _cut(_Faces(arr.rays, arr.incidence, arr.dims), h, one_sided, tol, region)
+    column = ray_signs(out.rays, out.incidence, h[None, :], tol)[:, 0]
     if region is not None:
-        split &= region
-        base[~region] = 0
-    if not split.any():
-        out = Arrangement(arr.rays, arr.incidence, arr.dims, np.column_stack([arr.signs, base]))
-        return _restrict(out, base >= 0, v >= 0) if one_sided else out
-    split2 = split & (arr.dims == 2)
-    new_rays = _new_rays(arr, split2, v)
-    contains = (arr.incidence @ arr.incidence[split2].T) > 1.5
-    sidx = np.flatnonzero(split)
-    s_inc, s_new = arr.incidence[sidx], contains[sidx]
-    inc = np.hstack([arr.incidence, contains])
-    inc[sidx, : v.shape[0]] = s_inc * (1.0 - neg_r)
-    minus_part = np.hstack([s_inc * (1.0 - pos_r), s_new])
-    zero_part = np.hstack([s_inc * (1.0 - pos_r - neg_r), s_new])
-    base[sidx] = 1
-    s_signs = arr.signs[sidx]
-    sdims = arr.dims[sidx]
-    out = Arrangement(
-        np.vstack([arr.rays, new_rays]),
-        np.vstack([inc, minus_part, zero_part]),
-        np.concatenate([arr.dims, sdims, sdims - 1]),
-        np.vstack([
-            np.column_stack([arr.signs, base]),
-            np.column_stack([s_signs, -np.ones(len(sidx), np.int8)]),
-            np.column_stack([s_signs, np.zeros(len(sidx), np.int8)]),
-        ]),
-    )
-    if not one_sided:
-        return out
-    keep_rays = np.concatenate([v >= 0, np.ones(new_rays.shape[0], dtype=bool)])
-    return _restrict(out, out.signs[:, -1] >= 0, keep_rays)
-
-
-def _restrict(arr: Arrangement, keep_faces, keep_rays: np.ndarray) -> Arrangement:
-    inc = arr.incidence[keep_faces][:, keep_rays]
-    return Arrangement(arr.rays[keep_rays], inc, arr.dims[keep_faces], arr.signs[keep_faces])
+        column[~region[out.parent]] = 0
+    signs = np.column_stack([arr.signs[out.parent], column])
+    return Arrangement(out.rays, out.incidence, out.dims, signs)
 
 
 def choose_basis(rows: np.ndarray, one_sided: np.ndarray, tol: float = DEFAULT_TOL) -> np.ndarray:
@@ -146,6 +200,7 @@ def build_arrangement(
     one_sided: np.ndarray,
     tol: float = DEFAULT_TOL,
     scope: np.ndarray | None = None,
+    basis: np.ndarray | None = None,
 ) -> Arrangement:
     """Faces of the arrangement of ``rows`` (full rank D), restricted to one-sided rows >= 0.
 
@@ -153,19 +208,26 @@ def build_arrangement(
     full incremental arrangement of Edelsbrunner; with them it is the partial arrangement.
     ``scope[i] = j >= 0`` inserts row i only into the faces where one-sided row j is zero (a
     tangent row cuts only where its contact touches); rows in the initial basis cut everywhere.
+    ``basis`` (optional) gives D independent rows to start from, one-sided rows first.
     """
     one_sided = np.asarray(one_sided, dtype=bool)
-    scope = np.full(rows.shape[0], -1) if scope is None else np.asarray(scope)
-    basis = choose_basis(rows, one_sided, tol)
+    m = rows.shape[0]
+    scope = np.full(m, -1) if scope is None else np.asarray(scope)
+    basis = choose_basis(rows, one_sided, tol) if basis is None else np.asarray(basis)
     if basis.shape[0] != rows.shape[1]:
         raise ValueError("rows of an arrangement must have full column rank")
-    arr = initial_arrangement(rows[basis], one_sided[basis])
-    rest = np.setdiff1d(np.arange(rows.shape[0]), basis)
+    init = initial_arrangement(rows[basis], one_sided[basis])
+    faces = _Faces(init.rays, init.incidence, init.dims)
+    in_basis = np.zeros(m, dtype=bool)
+    in_basis[basis] = True
+    rest = (~in_basis).nonzero()[0]
     rest = np.concatenate([rest[one_sided[rest]], rest[~one_sided[rest]]])
-    order = np.concatenate([basis, rest])
-    column = np.empty(rows.shape[0], dtype=np.int64)
-    column[order] = np.arange(rows.shape[0])
-    for i in rest:
-        region = None if scope[i] < 0 else arr.signs[:, column[scope[i]]] == 0
-        arr = insert_hyperplane(arr, rows[i], bool(one_sided[i]), tol, region)
-    return Arrangement(arr.rays, arr.incidence, arr.dims, arr.signs[:, column])
+    for i, j, once in zip(rest.tolist(), scope[rest].tolist(), one_sided[rest].tolist(),
+                          strict=True):
+        region = None if j < 0 else faces.incidence @ ((faces.rays @ rows[j]) > tol) < 0.5
+        faces = _cut(faces, rows[i], once, tol, region)
+    signs = ray_signs(faces.rays, faces.incidence, rows, tol)
+    scoped = ((scope >= 0) & ~in_basis).nonzero()[0]
+    if scoped.size:
+        signs[:, scoped] *= signs[:, scope[scoped]] == 0
+    return Arrangement(faces.rays, faces.incidence, faces.dims, signs)

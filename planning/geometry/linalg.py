@@ -6,6 +6,7 @@ All tolerances are absolute on unit-normalised rows (the thesis' epsilon in Algo
 from __future__ import annotations
 
 import numpy as np
+import scipy.linalg
 
 DEFAULT_TOL = 1e-9
 
@@ -27,7 +28,7 @@ def normalize_rows(a: np.ndarray, tol: float = DEFAULT_TOL) -> tuple[np.ndarray,
 
     Returns the scaled rows and a boolean mask of the rows that were zero.
     """
-    norms = np.linalg.norm(a, axis=1)
+    norms = np.sqrt(np.einsum("ij,ij->i", a, a))
     zero = norms <= tol
     scale = np.where(zero, 0.0, 1.0 / np.where(zero, 1.0, norms))
     return a * scale[:, None], zero
@@ -90,3 +91,22 @@ def affine_hull_coordinates(
     origin = points.mean(axis=0)
     basis = row_space(points - origin, points.shape[1], tol)
     return (points - origin) @ basis, origin, basis
+
+
+def pivoted_qr(a: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """Rank-revealing QR of the columns of ``a`` (d x m) by LAPACK dgeqp3 (column pivoting).
+
+    Returns (pivot, q): the indices of rank(a) independent columns, greedily taking the one
+    farthest from the span of those before (|R_jj| > ``tol``, absolute), and an orthonormal
+    basis q (d x rank) of their span.
+    """
+    d, m = a.shape
+    if m == 0 or d == 0:
+        return np.zeros(0, dtype=np.int64), np.zeros((d, 0))
+    qr, jpvt, tau, _, _ = scipy.linalg.lapack.dgeqp3(a)
+    kk = min(d, m)
+    rk = int(np.count_nonzero(np.abs(np.diag(qr)[:kk]) > tol))
+    if rk == 0:
+        return np.zeros(0, dtype=np.int64), np.zeros((d, 0))
+    q, _, _ = scipy.linalg.lapack.dorgqr(qr[:, :rk], tau[:rk])
+    return jpvt[:rk].astype(np.int64) - 1, q

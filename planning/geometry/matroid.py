@@ -11,9 +11,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 
-from planning.geometry.linalg import DEFAULT_TOL, as_matrix, normalize_rows, row_space
+from planning.geometry.linalg import (
+    DEFAULT_TOL,
+    as_matrix,
+    normalize_rows,
+    pivoted_qr,
+    row_space,
+)
 
 
 @dataclass(frozen=True)
@@ -64,6 +69,65 @@ def preprocess(rows: np.ndarray, tol: float = DEFAULT_TOL) -> Preprocessed:
     return Preprocessed(np.zeros((0, basis.shape[1])), rep, orient, basis)
 
 
+@dataclass(frozen=True)
+class RowSpan:
+    """Row-space data of a set of rows, computed once (section 4.7, rank reduction).
+
+    ``unit``: the rows scaled to unit length (zero rows stay 0, ``zero`` marks them);
+    ``basis``: indices of rank-many independent rows, preferred rows first; ``frame``: (d, r)
+    orthonormal basis of the row space; ``support``: (r, m) bool, ``support[b, i]`` when basis
+    row ``basis[b]`` is in the fundamental circuit of row i (the basis rows' own columns are the
+    identity). Two rows are in one matroid component iff a chain of circuits joins them.
+    """
+
+    unit: np.ndarray
+    zero: np.ndarray
+    basis: np.ndarray
+    frame: np.ndarray
+    support: np.ndarray
+
+    @property
+    def rank(self) -> int:
+        return int(self.basis.shape[0])
+
+
+def row_span(
+    rows: np.ndarray, preferred: np.ndarray | None = None, tol: float = DEFAULT_TOL
+) -> RowSpan:
+    """`RowSpan` of ``rows`` from two pivoted QRs: the ``preferred`` rows (bool mask), then the
+    others projected off their span, so the basis takes as many preferred rows as possible.
+    Independence is judged on unit rows with the absolute threshold ``1e3 * tol``."""
+    a = as_matrix(rows, "rows")
+    m, d = a.shape
+    unit, zero = normalize_rows(a, tol)
+    first = np.zeros(m, dtype=bool) if preferred is None else np.asarray(preferred, dtype=bool)
+    idx1, idx2 = (first & ~zero).nonzero()[0], (~first & ~zero).nonzero()[0]
+    piv1, q1 = pivoted_qr(unit[idx1].T, 1e3 * tol)
+    rest = unit[idx2] - (unit[idx2] @ q1) @ q1.T
+    piv2, q2 = pivoted_qr(rest.T, 1e3 * tol)
+    basis = np.concatenate([idx1[piv1], idx2[piv2]])
+    frame = np.concatenate([q1, q2], axis=1)
+    coords = unit @ frame
+    coef = np.linalg.solve(coords[basis].T, coords.T) if basis.size else np.zeros((0, m))
+    return RowSpan(unit, zero, basis, frame, np.abs(coef) > 1e3 * tol)
+
+
+def group_components(span: RowSpan, groups: np.ndarray, n_groups: int) -> np.ndarray:
+    """Component label (0, 1, ... by first member) of each group of rows, where groups sharing
+    a fundamental circuit are merged (rows of one contact stay together)."""
+    member = np.zeros((span.unit.shape[0], n_groups))
+    member[np.arange(groups.shape[0]), groups] = 1.0
+    touch = (span.support @ member) > 0.5
+    reach = ((touch.T.astype(np.float64) @ touch) > 0.5) | np.eye(n_groups, dtype=bool)
+    while not reach.all():
+        nxt = (reach.astype(np.float64) @ reach) > 0.5
+        if np.array_equal(nxt, reach):
+            break
+        reach = nxt
+    root = np.argmax(reach, axis=1)  # the first group of each component
+    return (np.cumsum(root == np.arange(n_groups)) - 1)[root]
+
+
 def matroid_components(
     rows: np.ndarray, groups: np.ndarray | None = None, tol: float = DEFAULT_TOL
 ) -> np.ndarray:
@@ -75,38 +139,13 @@ def matroid_components(
     """
     a = as_matrix(rows, "rows")
     n = a.shape[0]
-    unit, zero = normalize_rows(a, tol)
-    src, dst = [np.zeros(0, np.int64)], [np.zeros(0, np.int64)]
-    nz = np.flatnonzero(~zero)
-    if nz.size:
-        _, r, piv = scipy.linalg.qr(unit[nz].T, mode="economic", pivoting=True)
-        diag = np.abs(np.diag(r))
-        rk = int(np.count_nonzero(diag > tol * 1e3 * max(1.0, float(diag[0]))))
-        basis = piv[:rk]
-        coef = np.linalg.lstsq(unit[nz][basis].T, unit[nz].T, rcond=None)[0]
-        bi, ei = np.nonzero(np.abs(coef) > 1e3 * tol)
-        src.append(nz[basis[bi]])
-        dst.append(nz[ei])
-    if groups is not None:
-        g = np.asarray(groups).reshape(-1)
+    if groups is None:
+        g = np.arange(n)
+    else:
+        g = np.unique(np.asarray(groups).reshape(-1), return_inverse=True)[1].ravel()
         if g.shape[0] != n:
             raise ValueError("groups must have one label per row")
-        order = np.argsort(g, kind="stable")
-        same = g[order[1:]] == g[order[:-1]]
-        src.append(order[1:][same])
-        dst.append(order[:-1][same])
-    return _components(n, np.concatenate(src), np.concatenate(dst))
-
-
-def _components(n: int, src: np.ndarray, dst: np.ndarray) -> np.ndarray:
-    """Connected-component labels 0, 1, ... of an undirected graph (min-label propagation)."""
-    label = np.arange(n)
-    while True:
-        new = label.copy()
-        np.minimum.at(new, src, label[dst])
-        np.minimum.at(new, dst, label[src])
-        new = new[new]
-        if np.array_equal(new, label):
-            break
-        label = new
-    return np.unique(label, return_inverse=True)[1].ravel()
+    if n == 0:
+        return np.zeros(0, dtype=np.int64)
+    labels = group_components(row_span(a, None, tol), g, int(g.max()) + 1)
+    return labels[g]

@@ -32,3 +32,26 @@ def unique_rows(signs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return first, inverse.ravel()
     _, first, inverse = np.unique(words, axis=0, return_index=True, return_inverse=True)
     return first, inverse.ravel()
+
+
+# Balanced-ternary digits per float64 key word: 3^33 / 2 < 2^53, so sums are exact.
+_DIGITS_PER_KEY = 33
+
+
+def key_weights(m: int) -> np.ndarray:
+    """(m, w) weights turning rows of m signs in {-1, 0, 1} into w exact float keys.
+
+    Entry j goes to word j // 33 with weight 3^(32 - j % 33): a balanced-ternary number, so
+    comparing key rows lexicographically compares the sign rows lexicographically.
+    """
+    words = max(1, -(-m // _DIGITS_PER_KEY))
+    j = np.arange(m)
+    out = np.zeros((m, words))
+    out[j, j // _DIGITS_PER_KEY] = 3.0 ** (_DIGITS_PER_KEY - 1 - j % _DIGITS_PER_KEY)
+    return out
+
+
+def sign_keys(signs: np.ndarray) -> np.ndarray:
+    """(f, w) float keys of sign rows (entries in {-1, 0, 1}; any trailing shape is flattened)."""
+    flat = signs.reshape(signs.shape[0], -1)
+    return flat @ key_weights(flat.shape[1])
