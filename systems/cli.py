@@ -68,6 +68,11 @@ def _parser() -> argparse.ArgumentParser:
         ),
     )
     modes_cli.add_arguments(modes)
+    commands.add_parser(
+        "rearrange",
+        help="plan push rearrangement for a problem (thesis ch. 3); see rearrange --help",
+        add_help=False,
+    )
     bench = commands.add_parser(
         "bench",
         help="run a benchmark of benchmarks/ (prints a table, writes benchmarks/results/)",
@@ -124,6 +129,11 @@ def _bench(args: argparse.Namespace) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if argv[:1] == ["rearrange"]:  # its own parser: primitives rearrange --help
+        from systems import rearrange_cli
+
+        return rearrange_cli.main(argv[1:])
     args = _parser().parse_args(argv)
     logging.basicConfig(
         level=logging.DEBUG if args.verbose else logging.INFO,

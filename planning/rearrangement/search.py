@@ -1,0 +1,166 @@
+"""The planners: epsilon-greedy policy rollouts, annealing local search (Algorithm 3) and
+Iterated Local Search (Algorithm 2), thesis section 3.4.
+
+On epsilon. Section 3.4.1 defines epsilon as the probability of a random action, and the
+annealing schedule of Algorithm 3 (epsilon = 1 / (1 + exp(1 / rho)), rho = rho_0 / i) falls from
+1/2 towards 0 so that random actions are frequent early in a local search, as the text says.
+The epsilon values of the epsilon-greedy experiments (section 3.6.2: 0.85, 0.999, 0.999, 0.85,
+0.75; 0.9999 for Word-IcRa, whose "long sequences of small corrections" need mostly greedy
+actions, section 3.7.2) only make sense as the probability of a greedy action, so problem files
+call that value `greedy_probability`. Algorithm 3 starts i at 1 (rho_0 / 0 is undefined).
+
+ILS accepts a local search's sequence only if it lowers the cost-to-goal (Algorithm 2); it
+accepts the sequence up to its lowest-cost state, which is the part that lowers it most.
+"""
+
+import dataclasses as dc
+import math
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from planning.rearrangement.actions import Scene, sample_action
+from planning.rearrangement.instance import Instance
+from planning.rearrangement.objective import Evaluation
+from planning.rearrangement.rollout import PushSimulator
+from planning.rearrangement.steering import Step, rollout
+
+
+@dc.dataclass
+class SearchContext:
+    """What every search function needs: the problem, the simulator, randomness, a deadline."""
+
+    instance: Instance
+    sim: PushSimulator
+    rng: np.random.Generator
+    deadline: float
+    clock: Callable[[], float] = time.perf_counter
+
+    @property
+    def scene(self) -> Scene:
+        """The objects and workspace, for action sampling."""
+        i = self.instance
+        return Scene(i.sizes, i.pusher_size, i.bounds, i.params.velocity_set)
+
+    def out_of_time(self) -> bool:
+        """Whether the deadline has passed."""
+        return self.clock() >= self.deadline
+
+
+@dc.dataclass(frozen=True)
+class Plan:
+    """A planner's result: the actions, the predicted states and the cost over time."""
+
+    steps: tuple[Step, ...]  # the executed actions and the states they lead to
+    initial: np.ndarray  # (n, 3) the start state
+    initial_evaluation: Evaluation
+    trace: tuple[tuple[float, float, float], ...]  # (seconds, cost, fraction at goal)
+    seconds: float
+
+    @property
+    def final(self) -> Evaluation:
+        """The evaluation of the last predicted state."""
+        return self.steps[-1].evaluation if self.steps else self.initial_evaluation
+
+    @property
+    def states(self) -> np.ndarray:
+        """(k + 1, n, 3) predicted states, the start state first."""
+        return np.array([self.initial] + [s.state for s in self.steps])
+
+    @property
+    def success(self) -> bool:
+        """Whether the last predicted state is at the goal."""
+        return self.final.success
+
+
+def annealing_epsilon(i: int, temperature: float) -> float:
+    """Algorithm 3, lines 5-6: rho = rho_0 / i, epsilon = 1 / (1 + exp(1 / rho))."""
+    return 1.0 / (1.0 + math.exp(min(i / temperature, 700.0)))
+
+
+def policy_step(ctx: SearchContext, poses: np.ndarray, evaluation: Evaluation, epsilon: float,
+                scene: Scene) -> Step | None:
+    """pi_epsilon(x) (thesis 3.4.1): with probability epsilon a random action of length d_r,
+    otherwise a greedy one of at most d_g stopped by the steering function, on an object not at
+    its goal. None when the sampled action does not change the state."""
+    free = np.flatnonzero(~evaluation.at_goal)
+    if len(free) == 0:
+        return None
+    greedy = bool(ctx.rng.random() >= epsilon)
+    params = ctx.instance.params
+    distance = params.greedy_distance if greedy else params.random_distance
+    target = int(ctx.rng.choice(free))
+    action = sample_action(scene, poses, target, evaluation.goals[target], greedy, distance,
+                           ctx.rng)
+    if action is None:
+        return None
+    return rollout(ctx.sim, ctx.instance.objective, poses, action, ctx.instance.in_bounds)
+
+
+def local_search(ctx: SearchContext, poses: np.ndarray, evaluation: Evaluation
+                 ) -> list[Step]:
+    """Algorithm 3: up to N_search annealing epsilon-greedy actions from `poses`, stopping at a
+    terminal state or the deadline."""
+    params, scene = ctx.instance.params, ctx.scene
+    steps: list[Step] = []
+    for i in range(1, params.search_length + 1):
+        if ctx.out_of_time():
+            break
+        step = policy_step(ctx, poses, evaluation, annealing_epsilon(i, params.temperature),
+                           scene)
+        if step is None:
+            continue
+        steps.append(step)
+        poses, evaluation = step.state, step.evaluation
+        if evaluation.success:
+            break
+    return steps
+
+
+def best_prefix(steps: list[Step]) -> int:
+    """Number of leading steps that reach the lowest cost of `steps` (the earliest lowest)."""
+    costs = [s.evaluation.cost for s in steps]
+    return int(np.argmin(costs)) + 1
+
+
+def _trace_point(ctx: SearchContext, start: float, evaluation: Evaluation
+                 ) -> tuple[float, float, float]:
+    return (ctx.clock() - start, evaluation.cost, float(np.mean(evaluation.at_goal)))
+
+
+def iterated_local_search(ctx: SearchContext, poses: np.ndarray) -> Plan:
+    """Algorithm 2: repeats local searches from the current state, keeping a search's sequence
+    (up to its best state) only if it lowers the cost-to-goal, until the goal or the deadline."""
+    start, first = ctx.clock(), np.asarray(poses)
+    initial = evaluation = ctx.instance.objective.evaluate(poses)
+    steps: list[Step] = []
+    trace = [_trace_point(ctx, start, evaluation)]
+    while not evaluation.success and not ctx.out_of_time():
+        candidate = local_search(ctx, poses, evaluation)
+        if not candidate:
+            continue
+        keep = best_prefix(candidate)
+        if candidate[keep - 1].evaluation.cost < evaluation.cost:
+            steps.extend(candidate[:keep])
+            poses, evaluation = steps[-1].state, steps[-1].evaluation
+            trace.append(_trace_point(ctx, start, evaluation))
+    return Plan(tuple(steps), first, initial, tuple(trace), ctx.clock() - start)
+
+
+def epsilon_greedy_rollouts(ctx: SearchContext, poses: np.ndarray) -> Plan:
+    """epsilon-greedy policy rollouts (thesis 3.3.3 and 3.4.1): actions of pi_epsilon with a
+    fixed epsilon = 1 - greedy_probability, until the goal or the deadline."""
+    start, first = ctx.clock(), np.asarray(poses)
+    initial = evaluation = ctx.instance.objective.evaluate(poses)
+    epsilon, scene = 1.0 - ctx.instance.params.greedy_probability, ctx.scene
+    steps: list[Step] = []
+    trace = [_trace_point(ctx, start, evaluation)]
+    while not evaluation.success and not ctx.out_of_time():
+        step = policy_step(ctx, poses, evaluation, epsilon, scene)
+        if step is None:
+            continue
+        steps.append(step)
+        poses, evaluation = step.state, step.evaluation
+        trace.append(_trace_point(ctx, start, evaluation))
+    return Plan(tuple(steps), first, initial, tuple(trace), ctx.clock() - start)

@@ -1,0 +1,51 @@
+"""Rolling out one action, with the steering function for greedy actions (eq. 3.1)."""
+
+import dataclasses as dc
+
+import numpy as np
+
+from planning.rearrangement.actions import Action
+from planning.rearrangement.objective import Evaluation, Objective
+from planning.rearrangement.rollout import PushResult, PushSimulator
+
+
+@dc.dataclass(frozen=True)
+class Step:
+    """An executed action: the push as run (its distance cut where steering stopped it) and
+    the state it leads to, evaluated."""
+
+    action: Action
+    state: np.ndarray  # (n, 3)
+    evaluation: Evaluation
+
+
+def steer(result: PushResult, objective: Objective) -> int:
+    """Eq. 3.1: the index of the recorded state of T(t) with the least cost-to-goal (the
+    earliest if tied; 0, the start, if the push only makes things worse)."""
+    return int(np.argmin(objective.costs(result.states)))
+
+
+def valid_prefix(result: PushResult, in_bounds: np.ndarray) -> PushResult:
+    """The recorded states of `result` before the first one with an object's centre outside
+    `in_bounds` ([[xmin, ymin], [xmax, ymax]]): a push stops where it would move an object
+    into the virtual out-of-bounds band (thesis 3.6.1)."""
+    xy = result.states[..., :2]
+    ok = np.all((xy >= in_bounds[0]) & (xy <= in_bounds[1]), axis=(1, 2))
+    ok[0] = True
+    end = len(ok) if ok.all() else int(np.argmin(ok))
+    return PushResult(result.travels[:end], result.states[:end])
+
+
+def rollout(sim: PushSimulator, objective: Objective, poses: np.ndarray, action: Action,
+            in_bounds: np.ndarray) -> Step | None:
+    """Runs `action` from `poses`: a greedy action up to the steering function's state, a
+    random one in full, both stopped before an object leaves `in_bounds`. None when the action
+    changes nothing (a greedy action that cannot reduce the cost stops at once)."""
+    sim.set_state(poses)
+    result = valid_prefix(sim.push(action.start, action.direction, action.distance), in_bounds)
+    k = steer(result, objective) if action.greedy else len(result.states) - 1
+    if k == 0:
+        return None
+    state = result.states[k]
+    executed = dc.replace(action, distance=float(result.travels[k]))
+    return Step(executed, state, objective.evaluate(state))

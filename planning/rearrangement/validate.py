@@ -1,0 +1,107 @@
+"""Checks of a problem's values beyond their types; each failure is one ValueError line
+"field: expected ..., got ..."."""
+
+from planning.rearrangement.problem import GoalTerm, ObjectGroup, PlannerParams, Problem
+
+VELOCITY_SETS = ("com", "nesw", "oct")
+METHODS = ("ils", "egreedy")
+INITIAL_KINDS = ("random", "grid")
+TERM_KINDS = ("euclidean", "assignment")
+
+
+def _require(ok: bool, field: str, expected: str, got: object) -> None:
+    if not ok:
+        raise ValueError(f"{field}: expected {expected}, got {got!r}")
+
+
+def _vector(values: list[float], length: int, field: str, positive: bool = False) -> None:
+    _require(len(values) == length, field, f"a list of {length} numbers", values)
+    if positive:
+        _require(all(v > 0 for v in values), field, "positive numbers", values)
+
+
+def validate_problem(problem: Problem) -> None:
+    """Raises ValueError naming the first invalid field of `problem`."""
+    ws = problem.workspace
+    _vector(ws.center, 2, "workspace.center")
+    _vector(ws.size, 2, "workspace.size", positive=True)
+    _require(0 <= ws.margin < min(ws.size) / 2, "workspace.margin",
+             "a number in [0, half the workspace's smaller side)", ws.margin)
+    _require(len(problem.objects) > 0, "objects", "at least one object class", [])
+    names = [g.name for g in problem.objects]
+    for i, group in enumerate(problem.objects):
+        _validate_group(group, f"objects[{i}]")
+        _require(names.count(group.name) == 1, f"objects[{i}].name", "a unique name", group.name)
+    init = problem.initial
+    _require(init.kind in INITIAL_KINDS, "initial.kind", " or ".join(INITIAL_KINDS), init.kind)
+    _require(init.columns >= 1, "initial.columns", "at least 1", init.columns)
+    largest = max(max(g.size) for g in problem.objects)
+    _require(init.kind != "grid" or init.pitch >= largest, "initial.pitch",
+             f"at least the largest block side {largest}", init.pitch)
+    _vector(problem.pusher.size, 2, "pusher.size", positive=True)
+    _validate_goals(problem)
+    _validate_planner(problem.planner)
+
+
+def _validate_group(group: ObjectGroup, field: str) -> None:
+    _require(bool(group.name), f"{field}.name", "a non-empty class name", group.name)
+    _vector(group.size, 2, f"{field}.size", positive=True)
+    _require(group.symmetry >= 1, f"{field}.symmetry", "an integer >= 1", group.symmetry)
+    _require(group.count >= 1, f"{field}.count", "an integer >= 1", group.count)
+    _require(len(group.poses) in (0, group.count), f"{field}.poses",
+             f"none or {group.count} poses", len(group.poses))
+    for j, pose in enumerate(group.poses):
+        _vector(pose, 3, f"{field}.poses[{j}]")
+
+
+def _validate_goals(problem: Problem) -> None:
+    _require(len(problem.goals) > 0, "goals", "at least one goal term", [])
+    remaining = {g.name: g.count for g in problem.objects}
+    for i, term in enumerate(problem.goals):
+        taken = _validate_term(term, f"goals[{i}]", remaining)
+        remaining[term.object_class] -= taken
+    left = {name: n for name, n in remaining.items() if n}
+    _require(not left, "goals", "terms covering every object", f"uncovered: {left}")
+
+
+def _validate_term(term: GoalTerm, field: str, remaining: dict[str, int]) -> int:
+    """Checks one term; returns how many objects it takes."""
+    _require(term.kind in TERM_KINDS, f"{field}.kind", " or ".join(TERM_KINDS), term.kind)
+    _require(term.object_class in remaining, f"{field}.object_class",
+             "one of the objects' names " + str(list(remaining)), term.object_class)
+    left = remaining[term.object_class]
+    _require(0 <= term.count <= left, f"{field}.count",
+             f"0 (all) to {left} (the objects of the class left)", term.count)
+    taken = term.count or left
+    _require(taken > 0, f"{field}.object_class", "a class with objects left", term.object_class)
+    _require(len(term.nearest_to) in (0, 2), f"{field}.nearest_to", "[] or [x, y]",
+             term.nearest_to)
+    _require(len(term.goals) > 0, f"{field}.goals", "at least one goal pose", [])
+    for j, goal in enumerate(term.goals):
+        _vector(goal, 3, f"{field}.goals[{j}]")
+    if term.kind == "euclidean":
+        _require(len(term.goals) in (1, taken), f"{field}.goals",
+                 f"1 shared goal or {taken} goals (one per object)", len(term.goals))
+    else:
+        _require(taken % len(term.goals) == 0, f"{field}.goals",
+                 f"a number of goals dividing the {taken} objects", len(term.goals))
+    _vector(term.weights, 3, f"{field}.weights")
+    _require(all(w >= 0 for w in term.weights), f"{field}.weights", "non-negative weights",
+             term.weights)
+    _require(term.tolerance > 0, f"{field}.tolerance", "a positive number", term.tolerance)
+    return taken
+
+
+def _validate_planner(p: PlannerParams) -> None:
+    _require(p.method in METHODS, "planner.method", " or ".join(METHODS), p.method)
+    _require(p.velocity_set in VELOCITY_SETS, "planner.velocity_set",
+             " or ".join(VELOCITY_SETS), p.velocity_set)
+    _require(p.greedy_distance > 0, "planner.greedy_distance", "a positive number",
+             p.greedy_distance)
+    _require(p.random_distance > 0, "planner.random_distance", "a positive number",
+             p.random_distance)
+    _require(0 <= p.greedy_probability <= 1, "planner.greedy_probability", "a number in [0, 1]",
+             p.greedy_probability)
+    _require(p.temperature > 0, "planner.temperature", "a positive number", p.temperature)
+    _require(p.search_length >= 1, "planner.search_length", "an integer >= 1", p.search_length)
+    _require(p.time_limit > 0, "planner.time_limit", "a positive number", p.time_limit)

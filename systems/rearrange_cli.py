@@ -1,0 +1,147 @@
+"""`primitives rearrange PROBLEM.yaml [--method ils|egreedy] [--time-limit S] [--seed N]
+[--json] [--replay]`: plans a push rearrangement (thesis chapter 3) and reports the result.
+
+A problem named without a path is looked up in scenarios/rearrangement/ (e.g. `sorting-24`).
+A bad problem file exits with code 2 and one line on stderr. `--replay` writes a PNG of the
+initial and final predicted states and an animated GIF of all of them into a run folder.
+"""
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from planning.rearrangement.instance import Instance, make_instance
+from planning.rearrangement.planner import plan
+from planning.rearrangement.search import Plan
+from systems.problem_loader import ProblemError, load_problem
+
+RUNS_DIR = Path(__file__).resolve().parent.parent / "runs"
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="primitives rearrange",
+                                     description="Plan a push rearrangement (thesis ch. 3).")
+    parser.add_argument("problem", help="problem file, or a name in scenarios/rearrangement/")
+    parser.add_argument("--method", choices=("ils", "egreedy"), default=None,
+                        help="planner (default: the problem's)")
+    parser.add_argument("--time-limit", type=float, default=None, metavar="S",
+                        help="planning time limit in seconds (default: the problem's)")
+    parser.add_argument("--seed", type=int, default=0, metavar="N",
+                        help="seed of the planner and of the initial state's trial")
+    parser.add_argument("--json", action="store_true", help="print the result as JSON")
+    parser.add_argument("--replay", action="store_true",
+                        help="write a PNG and a GIF of the predicted states into a run folder")
+    return parser
+
+
+def summary(result: Plan) -> dict:
+    """The `--json` fields: success, objects_at_goal, fraction_at_goal, actions, seconds,
+    final_cost."""
+    final = result.final
+    return {"success": result.success, "objects_at_goal": int(np.sum(final.at_goal)),
+            "fraction_at_goal": float(np.mean(final.at_goal)), "actions": len(result.steps),
+            "seconds": round(result.seconds, 3), "final_cost": float(final.cost)}
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Runs `primitives rearrange`; returns the exit code (0 planned, 1 goal not reached,
+    2 bad arguments or problem file)."""
+    parser = _parser()
+    args = parser.parse_args(argv)
+    if args.time_limit is not None and args.time_limit <= 0:
+        parser.error("--time-limit: expected a positive number of seconds")
+    try:
+        problem = load_problem(args.problem)
+        instance = make_instance(problem, args.seed)
+    except (ProblemError, ValueError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    result = plan(instance, args.method, seed=args.seed, time_limit=args.time_limit)
+    info = summary(result)
+    if args.replay:
+        info["replay"] = str(write_replay(instance, result, RUNS_DIR))
+    if args.json:
+        print(json.dumps(info))
+    else:
+        print(f"{instance.name}: {'solved' if info['success'] else 'not solved'}, "
+              f"{info['objects_at_goal']}/{instance.num_objects} objects at goal, "
+              f"{info['actions']} actions, {info['seconds']:.1f} s, "
+              f"final cost {info['final_cost']:.3f}")
+        if "replay" in info:
+            print(f"replay: {info['replay']}")
+    return 0 if info["success"] else 1
+
+
+def write_replay(instance: Instance, result: Plan, runs_dir: Path = RUNS_DIR,
+                 max_frames: int = 120) -> Path:
+    """Writes start_end.png (initial and final predicted states), states.gif (at most
+    `max_frames` of the predicted states) and plan.json into a new run folder."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib import animation
+    from matplotlib import pyplot as plt
+
+    folder = _new_folder(runs_dir, f"rearrange-{instance.name}")
+    states = result.states
+    fig, axes = plt.subplots(1, 2, figsize=(10, 5))
+    for ax, state, title in zip(axes, (states[0], states[-1]), ("initial", "final"), strict=True):
+        draw_state(ax, instance, state, title)
+    fig.savefig(folder / "start_end.png", dpi=100)
+    plt.close(fig)
+    frames = np.unique(np.linspace(0, len(states) - 1, min(max_frames, len(states))).astype(int))
+    fig, ax = plt.subplots(figsize=(5, 5))
+    anim = animation.FuncAnimation(
+        fig, lambda k: draw_state(ax, instance, states[k], f"action {k}"), frames=frames)
+    anim.save(folder / "states.gif", writer=animation.PillowWriter(fps=8))
+    plt.close(fig)
+    (folder / "plan.json").write_text(json.dumps(plan_record(result), indent=1))
+    return folder
+
+
+def _new_folder(root: Path, name: str) -> Path:
+    stem = root / f"{time.strftime('%Y%m%d-%H%M%S')}-{name}"
+    folder, suffix = stem, 1
+    while folder.exists():
+        suffix += 1
+        folder = Path(f"{stem}-{suffix}")
+    folder.mkdir(parents=True)
+    return folder
+
+
+def draw_state(ax: object, instance: Instance, state: np.ndarray, title: str) -> None:
+    """Draws the blocks at `state`, their goals (dotted) and the workspace on `ax`."""
+    from matplotlib.patches import Polygon, Rectangle
+
+    from planning.rearrangement.shapes import corners
+
+    ax.clear()
+    goals = instance.objective.evaluate(state).goals
+    for pose, goal, size, color in zip(state, goals, instance.sizes, instance.colors,
+                                       strict=True):
+        ax.add_patch(Polygon(corners(goal, size), fill=False, ls=":", ec=color))
+        ax.add_patch(Polygon(corners(pose, size), fc=color, ec="k", alpha=0.8))
+    for box, style in ((instance.bounds, "-"), (instance.in_bounds, "--")):
+        ax.add_patch(Rectangle(box[0], *(box[1] - box[0]), fill=False, ls=style, ec="k"))
+    ax.set_xlim(instance.bounds[0, 0], instance.bounds[1, 0])
+    ax.set_ylim(instance.bounds[0, 1], instance.bounds[1, 1])
+    ax.set_aspect("equal")
+    ax.set_title(title)
+
+
+def plan_record(result: Plan) -> dict:
+    """The plan as JSON-able lists: actions (start, direction, distance, greedy, target),
+    predicted states and the cost trace."""
+    actions = [{"start": s.action.start.tolist(), "direction": s.action.direction.tolist(),
+                "distance": s.action.distance, "greedy": s.action.greedy,
+                "target": s.action.target} for s in result.steps]
+    return {"summary": summary(result), "actions": actions,
+            "states": result.states.tolist(), "trace": [list(t) for t in result.trace]}
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

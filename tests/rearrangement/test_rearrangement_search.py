@@ -1,0 +1,126 @@
+"""Steering (eq. 3.1), the annealing schedule, ILS (Algorithm 2) and a small problem solved
+end to end."""
+
+import dataclasses as dc
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from planning.rearrangement import search
+from planning.rearrangement.actions import Action
+from planning.rearrangement.box2d_sim import Box2DPushSim
+from planning.rearrangement.instance import make_instance
+from planning.rearrangement.objective import Objective, Term
+from planning.rearrangement.planner import plan
+from planning.rearrangement.rollout import PushResult
+from planning.rearrangement.steering import rollout, steer, valid_prefix
+from systems.problem_loader import load_problem
+
+TWO_BLOCKS = """
+name: two-blocks
+workspace: {size: [40, 40], margin: 2}
+objects:
+  - {name: block, count: 2, poses: [[-6, 3, 0.2], [5, -4, 0]]}
+goals:
+  - kind: assignment
+    object_class: block
+    goals: [[6, 6, 0], [-6, -6, 0]]
+    weights: [1, 1, 0]
+    tolerance: 0.5
+planner: {time_limit: 20}
+"""
+BOUNDS = np.array([[-18.0, -18.0], [18.0, 18.0]])
+
+
+def one_block_objective(goal_x: float) -> Objective:
+    term = Term("euclidean", np.array([0]), np.array([[goal_x, 0.0, 0.0]]),
+                np.array([1.0, 1.0, 0.0]), 0.1)
+    return Objective((term,), np.array([4]))
+
+
+def test_steering_returns_the_closest_recorded_state():
+    xs = np.array([0.0, 1.0, 2.0, 3.0, 4.0, 5.0])
+    states = np.zeros((6, 1, 3))
+    states[:, 0, 0] = xs
+    result = PushResult(xs, states)
+    assert steer(result, one_block_objective(2.9)) == 3
+    assert steer(result, one_block_objective(-1.0)) == 0
+
+
+def test_greedy_push_stops_at_the_goal_and_a_random_one_goes_on():
+    sim = Box2DPushSim(np.array([[4.0, 4.0]]), (0.5, 3.0))
+    objective = one_block_objective(6.0)
+    start = np.zeros((1, 3))
+    greedy = Action(np.array([-2.5, 0.0]), np.array([1.0, 0.0]), 15.0, True, 0)
+    step = rollout(sim, objective, start, greedy, BOUNDS)
+    assert abs(step.state[0, 0] - 6.0) < 0.1
+    assert step.action.distance < 10.0
+    random = rollout(sim, objective, start, dc.replace(greedy, greedy=False), BOUNDS)
+    assert random.state[0, 0] > 10.0
+    assert math.isclose(random.action.distance, 15.0)
+    # Replaying the executed (cut) greedy push reproduces the predicted state exactly.
+    again = rollout(sim, objective, start, dc.replace(step.action, greedy=False), BOUNDS)
+    assert np.array_equal(again.state, step.state)
+
+
+def test_greedy_push_away_from_the_goal_does_nothing():
+    sim = Box2DPushSim(np.array([[4.0, 4.0]]), (0.5, 3.0))
+    action = Action(np.array([-2.5, 0.0]), np.array([1.0, 0.0]), 10.0, True, 0)
+    assert rollout(sim, one_block_objective(-6.0), np.zeros((1, 3)), action, BOUNDS) is None
+
+
+def test_push_stops_before_a_block_leaves_the_in_bounds_area():
+    states = np.zeros((4, 1, 3))
+    states[:, 0, 0] = [16.0, 17.0, 18.5, 19.0]
+    cut = valid_prefix(PushResult(np.arange(4.0), states), BOUNDS)
+    assert len(cut.states) == 2
+
+
+def test_annealing_schedule():
+    assert math.isclose(search.annealing_epsilon(1, 1.7), 1 / (1 + math.exp(1 / 1.7)))
+    eps = [search.annealing_epsilon(i, 1.7) for i in range(1, 12)]
+    assert all(a > b for a, b in zip(eps, eps[1:], strict=False)) and eps[0] < 0.5
+
+
+def test_small_problem_solved_end_to_end(tmp_path: Path):
+    path = tmp_path / "two.yaml"
+    path.write_text(TWO_BLOCKS)
+    instance = make_instance(load_problem(path))
+    result = plan(instance, "ils", seed=3, time_limit=20)
+    assert result.success
+    assert np.allclose(result.states[0], instance.initial)
+    costs = [t[1] for t in result.trace]
+    assert costs[-1] < costs[0]
+
+
+def test_ils_never_accepts_a_worse_sequence(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
+    path = tmp_path / "two.yaml"
+    path.write_text(TWO_BLOCKS)
+    instance = make_instance(load_problem(path))
+    real = search.local_search
+    proposed: list[float] = []
+
+    def spy(ctx, poses, evaluation):
+        steps = real(ctx, poses, evaluation)
+        if steps:
+            proposed.append(min(s.evaluation.cost for s in steps) - evaluation.cost)
+        return steps
+
+    monkeypatch.setattr(search, "local_search", spy)
+    result = plan(instance, "ils", seed=5, time_limit=3)
+    costs = [t[1] for t in result.trace]
+    assert all(b < a for a, b in zip(costs, costs[1:], strict=False))
+    step_costs = [instance.objective.cost(instance.initial)]
+    step_costs += [s.evaluation.cost for s in result.steps]
+    assert min(step_costs) == pytest.approx(costs[-1])
+    assert any(p >= 0 for p in proposed) or result.success  # worse proposals were made...
+    assert len(costs) - 1 == sum(p < 0 for p in proposed)  # ...and only better ones kept
+
+
+def test_egreedy_on_a_shipped_problem():
+    instance = make_instance(load_problem("separate"))
+    result = plan(instance, "egreedy", seed=0, time_limit=20)
+    assert result.success
+    assert result.seconds < 20
