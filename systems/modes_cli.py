@@ -16,7 +16,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-import yaml
 from pydrake.multibody.parsing import (
     ModelDirective,
     ModelDirectives,
@@ -178,8 +177,6 @@ def load_scene(path: str | Path) -> ModesScene:
     """Reads and type-checks a scene file (Drake's yaml_load_typed after a schema check)."""
     path = Path(path)
     node = read_checked(path, ModesScene, ModesSceneError, "scene file")
-    if node is None or not isinstance(node, yaml.MappingNode):
-        raise ModesSceneError(f"{path}: (top level): expected a mapping of scene fields")
     scene = load_checked(path, node, ModesScene, ModesSceneError)
     scene.name = scene.name or path.stem
     _check_kind(scene, path)

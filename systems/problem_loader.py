@@ -4,8 +4,6 @@ File reading lives here, in `systems`, so that `planning` stays free of I/O."""
 
 from pathlib import Path
 
-import yaml
-
 from planning.rearrangement.problem import Problem
 from planning.rearrangement.validate import validate_problem
 from systems.errors import ScenarioError
@@ -33,8 +31,6 @@ def load_problem(name: str | Path) -> Problem:
     Raises ProblemError with one line: the file, the field and what was expected."""
     path = resolve_problem(name)
     node = read_checked(path, Problem, ProblemError, "problem file")
-    if node is None or not isinstance(node, yaml.MappingNode):
-        raise ProblemError(f"{path}: (top level): expected a mapping of problem fields")
     problem = load_checked(path, node, Problem, ProblemError)
     problem.name = problem.name or path.stem
     try:

@@ -96,7 +96,7 @@ def dump_scenario(scenario: Scenario) -> str:
 def _load_chain(path: Path, seen: tuple[Path, ...]) -> Scenario:
     if path in seen:
         raise ScenarioError(f"{path}: base: the chain of base files loops back to this file")
-    node = read_checked(path, Scenario, ScenarioError, "scenario file")
+    node = read_checked(path, Scenario, ScenarioError, "scenario file", allow_empty=True)
     base = _base_of(node)
     defaults = Scenario()
     if base:

@@ -160,10 +160,13 @@ def _join(path: str, key: str) -> str:
     return f"{path}.{key}" if path else str(key)
 
 
-def read_checked(path: Path, schema: type, error: type[ValueError], what: str) -> yaml.Node | None:
+def read_checked(
+    path: Path, schema: type, error: type[ValueError], what: str, allow_empty: bool = False
+) -> yaml.Node | None:
     """Reads the YAML file `path` and checks it against `schema` (normalizing it for
     `load_checked`); every problem raises `error` with one line naming the file, the line
-    and the field. `what` names the kind of file in messages ("scenario file")."""
+    and the field. `what` names the kind of file in messages ("scenario file"). An empty
+    file gives None if `allow_empty`, else an error."""
     try:
         text = path.read_text()
     except OSError as e:
@@ -174,8 +177,10 @@ def read_checked(path: Path, schema: type, error: type[ValueError], what: str) -
         mark = getattr(e, "problem_mark", None)
         where = f":{mark.line + 1}" if mark else ""
         raise error(f"{path}{where}: not valid YAML ({getattr(e, 'problem', e)})") from None
-    if node is None:
+    if node is None and allow_empty:
         return None
+    if not isinstance(node, yaml.MappingNode):
+        raise error(f"{path}: (top level): expected a mapping of {schema.__name__} fields")
     try:
         check_node(node, schema, "")
     except SchemaError as e:
