@@ -51,6 +51,8 @@ class PlannedPull(FingerMotion):
     turning_radius: float = 0.1
     # DDP iterations at most.
     iterations: int = 300
+    # DDP runs per hole, from the shortest Dubins CSC paths (guards against local minima).
+    initializations: int = 2
 
 
 def check_planned_pull(task: PlannedPull) -> None:
@@ -95,7 +97,8 @@ def planned_path(
     task: PlannedPull, models: list[ContactModel], holes_in_body: list[np.ndarray]
 ) -> PathPlanner:
     """The path planner of a planned pull, over precomputed contact models."""
-    settings = PlannerSettings(task.segments, task.turning_radius, iterations=task.iterations)
+    settings = PlannerSettings(task.segments, task.turning_radius, iterations=task.iterations,
+                               initializations=task.initializations)
     goal = np.array([task.goal[0], task.goal[1], math.radians(task.goal[2])])
 
     def plan(X_WB: RigidTransform) -> PullPath | NoPath:

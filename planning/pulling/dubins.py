@@ -81,13 +81,19 @@ def _csc(start: np.ndarray, goal: np.ndarray, turns: tuple[int, int], r: float):
     return DubinsPath(np.asarray(start, float), r, turns, (arc0, arc1), straight)
 
 
-def shortest_csc(start: np.ndarray, goal: np.ndarray, radius: float) -> DubinsPath:
-    """The shortest CSC path from `start` to `goal`, both (x, y, heading)."""
+def csc_paths(start: np.ndarray, goal: np.ndarray, radius: float) -> list[DubinsPath]:
+    """The feasible CSC paths (up to four words) from `start` to `goal`, both
+    (x, y, heading), shortest first."""
     if radius <= 0:
         raise ValueError(f"the turning radius must be positive, got {radius}")
     start, goal = np.asarray(start, float), np.asarray(goal, float)
     paths = [_csc(start, goal, t, radius) for t in ((1, 1), (-1, -1), (1, -1), (-1, 1))]
-    return min((p for p in paths if p is not None), key=lambda p: p.length)
+    return sorted((p for p in paths if p is not None), key=lambda p: p.length)
+
+
+def shortest_csc(start: np.ndarray, goal: np.ndarray, radius: float) -> DubinsPath:
+    """The shortest CSC path from `start` to `goal`, both (x, y, heading)."""
+    return csc_paths(start, goal, radius)[0]
 
 
 def discretize(path: DubinsPath, segments: int) -> tuple[np.ndarray, np.ndarray]:

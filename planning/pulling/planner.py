@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planning.pulling.ddp import BoundModel, PullCost, PullDynamics, optimize_pull
-from planning.pulling.dubins import discretize, shortest_csc
+from planning.pulling.dubins import csc_paths, discretize
 
 
 @dataclass(frozen=True)
@@ -56,6 +56,7 @@ class PlannerSettings:
     turning_radius: float = 0.1  # of the Dubins initialisation, metres
     max_step_factor: float = 1.5  # d_i <= factor * (Dubins length / N)
     iterations: int = 300
+    initializations: int = 2  # DDP runs, from the shortest CSC paths (local minima)
     cost: PullCost = PullCost()
 
 
@@ -84,19 +85,9 @@ def _nearest_turn(angle: float, reference: float) -> float:
     return angle + 2.0 * math.pi * round((reference - angle) / (2.0 * math.pi))
 
 
-def plan_pull(
-    model: ContactModel, start: np.ndarray, goal: np.ndarray,
-    settings: PlannerSettings = PlannerSettings(), contact_index: int = 0,
-    workspace: tuple[float, float, float, float] | None = None,
-) -> PullPlan:
-    """Plans pulls at `model`'s contact taking the body from pose `start` to `goal`.
-    `workspace` = (x_min, x_max, y_min, y_max) bounds the contact point's path."""
-    theta0 = float(start[2]) + model.cop_angle
-    theta_goal = float(goal[2]) + model.cop_angle
-    p0, p1 = model.contact_in_world(start), model.contact_in_world(goal)
-    # At the stable configuration the cop trails the contact: heading = theta - pi.
-    path = shortest_csc(np.append(p0, theta0 - math.pi), np.append(p1, theta_goal - math.pi),
-                        settings.turning_radius)
+def _optimize_from(model: ContactModel, path, theta0: float, theta_goal: float,
+                   p0: np.ndarray, p1: np.ndarray, settings: PlannerSettings):
+    """DDP from the pulls along one Dubins path; returns the DdpResult."""
     _, controls = discretize(path, settings.segments)
     controls[:, 1] = controls[:, 1] - controls[0, 1] + _nearest_turn(controls[0, 1],
                                                                        theta0 - math.pi)
@@ -111,13 +102,38 @@ def plan_pull(
         theta0 -= shift
     x0 = np.array([p0[0], p0[1], theta0, theta0, 0.0])
     target = np.array([p1[0], p1[1], target_theta, target_theta])
-    result = optimize_pull(PullDynamics(model.upper, model.lower), settings.cost, x0, controls,
-                           target, lower, upper, settings.iterations)
-    waypoints = result.states[:, :2]
-    inside = workspace is None or bool(np.all(
+    return optimize_pull(PullDynamics(model.upper, model.lower), settings.cost, x0, controls,
+                         target, lower, upper, settings.iterations)
+
+
+def _inside(waypoints: np.ndarray, workspace: tuple[float, float, float, float] | None) -> bool:
+    return workspace is None or bool(np.all(
         (waypoints[:, 0] >= workspace[0]) & (waypoints[:, 0] <= workspace[1])
         & (waypoints[:, 1] >= workspace[2]) & (waypoints[:, 1] <= workspace[3])))
-    return PullPlan(contact_index, waypoints, result.states, result.cost, inside)
+
+
+def plan_pull(
+    model: ContactModel, start: np.ndarray, goal: np.ndarray,
+    settings: PlannerSettings = PlannerSettings(), contact_index: int = 0,
+    workspace: tuple[float, float, float, float] | None = None,
+) -> PullPlan:
+    """Plans pulls at `model`'s contact taking the body from pose `start` to `goal`: DDP
+    from each of the `settings.initializations` shortest CSC paths, keeping the cheapest
+    plan (that stays in the workspace, if any does). `workspace` = (x_min, x_max, y_min,
+    y_max) bounds the contact point's path."""
+    theta0 = float(start[2]) + model.cop_angle
+    theta_goal = float(goal[2]) + model.cop_angle
+    p0, p1 = model.contact_in_world(start), model.contact_in_world(goal)
+    # At the stable configuration the cop trails the contact: heading = theta - pi.
+    paths = csc_paths(np.append(p0, theta0 - math.pi), np.append(p1, theta_goal - math.pi),
+                      settings.turning_radius)[: max(1, settings.initializations)]
+    plans = []
+    for path in paths:
+        result = _optimize_from(model, path, theta0, theta_goal, p0, p1, settings)
+        waypoints = result.states[:, :2]
+        plans.append(PullPlan(contact_index, waypoints, result.states, result.cost,
+                              _inside(waypoints, workspace)))
+    return min(plans, key=lambda p: (not p.in_workspace, p.cost))
 
 
 def plan_best_pull(

@@ -12,7 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from planning.pulling.ddp import PullCost, PullDynamics, box_qp, optimize_pull
-from planning.pulling.dubins import discretize, shortest_csc
+from planning.pulling.dubins import csc_paths, discretize, shortest_csc
 from planning.pulling.planner import ContactModel, PlannerSettings, plan_best_pull, plan_pull
 
 
@@ -43,6 +43,16 @@ def test_dubins_path_reaches_the_goal_pose(start, goal, radius):
     np.testing.assert_allclose(end[:2], goal[:2], atol=1e-9)
     assert math.remainder(end[2] - goal[2], 2 * math.pi) == pytest.approx(0.0, abs=1e-9)
     assert path.length >= math.dist(start[:2], goal[:2]) - 1e-9
+
+
+@settings(max_examples=30, deadline=None)
+@given(poses, poses)
+def test_every_csc_word_reaches_the_goal_shortest_first(start, goal):
+    paths = csc_paths(np.array(start), np.array(goal), 0.1)
+    assert 2 <= len(paths) <= 4 and len({p.word for p in paths}) == len(paths)
+    assert [p.length for p in paths] == sorted(p.length for p in paths)
+    for path in paths:
+        np.testing.assert_allclose(path.sample(path.length)[:2], goal[:2], atol=1e-9)
 
 
 def test_dubins_closed_forms():
@@ -156,6 +166,14 @@ def test_plan_pull_reaches_the_goal_pose():
         final = model.pose_from_contact(plan.waypoints[-1], theta)
         assert abs(math.remainder(final[2] - goal[2], 2 * math.pi)) < math.radians(4)
         assert math.dist(final[:2], goal[:2]) < 0.006
+
+
+def test_more_initializations_never_raise_the_cost():
+    model = _model()
+    start, goal = np.array([0.55, 0.17, -2.0]), np.array([0.64, 0.19, 0.68])
+    one = plan_pull(model, start, goal, PlannerSettings(initializations=1))
+    three = plan_pull(model, start, goal, PlannerSettings(initializations=3))
+    assert three.cost <= one.cost + 1e-9
 
 
 def test_contact_model_pose_round_trip():
