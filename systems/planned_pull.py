@@ -108,6 +108,8 @@ def planned_path(
             return NoPath("every plan leaves the workspace")
         model = models[best.contact_index]
         lower, upper = (math.degrees(t - model.cop_angle) for t in best.yaw_bounds)
+        turns = 360.0 * round((0.5 * (lower + upper) - task.goal[2]) / 360.0)
+        lower, upper = lower - turns, upper - turns  # the same angles, near the goal's
         log.info("planned pull at %s: cost %.2f, %.3f m", task.holes[best.contact_index],
                  best.cost, best.length)
         notes = {"plan_cost": best.cost, "predicted_yaw_bounds_deg": [lower, upper]}
