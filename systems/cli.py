@@ -14,7 +14,13 @@ import sys
 from pathlib import Path
 
 from systems import modes_cli
-from systems.scenario import DEFAULT_SCENARIO, SCENARIOS_DIR, ScenarioError, load_scenario
+from systems.scenario import (
+    DEFAULT_SCENARIO,
+    SCENARIOS_DIR,
+    ScenarioError,
+    has_field,
+    load_scenario,
+)
 
 EXIT_BAD_INPUT = 2
 BENCHMARKS_DIR = Path(__file__).resolve().parent.parent / "benchmarks"
@@ -93,26 +99,34 @@ def resolve_scenario_path(name: str) -> Path:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from systems.run import run_scenario  # Drake systems load only when needed.
+    # Drake systems load only when needed.
+    from systems.rearrangement_run import run_rearrangement
+    from systems.rearrangement_scenario import load_rearrangement_scenario
+    from systems.run import run_scenario
 
     path = resolve_scenario_path(args.scenario)
-    scenario = load_scenario(path)
+    rearrangement = has_field(path, "problem")
+    scenario = (load_rearrangement_scenario if rearrangement else load_scenario)(path)
     if args.duration is not None:
         if args.duration <= 0:
             raise ScenarioError(f"--duration: expected a positive number, got {args.duration}")
         scenario.simulation_duration = args.duration
+    run = run_rearrangement if rearrangement else run_scenario
     try:
-        result = run_scenario(
-            scenario, args.output_dir, replay=not args.no_replay, progress=not args.quiet
-        )
+        result = run(scenario, args.output_dir, replay=not args.no_replay,
+                     progress=not args.quiet)
     except ScenarioError as e:
         raise ScenarioError(f"{path}: {e}") from None
     print(json.dumps({"run_folder": str(result.folder), **_summary(result.metrics)}, indent=2))
     return 0
 
 
+SUMMARY_FIELDS = ("simulated_time", "wall_time", "task", "success", "objects_at_goal",
+                  "fraction_at_goal", "pushes", "top_contacts", "stop_reason")
+
+
 def _summary(metrics: dict) -> dict:
-    return {k: metrics[k] for k in ("simulated_time", "wall_time", "task") if k in metrics}
+    return {k: metrics[k] for k in SUMMARY_FIELDS if k in metrics}
 
 
 def _bench(args: argparse.Namespace) -> int:

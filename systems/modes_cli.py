@@ -40,6 +40,7 @@ from planning.contact_modes.drake_rows import (
 )
 from systems.errors import ScenarioError
 from systems.models import configure_parser
+from systems.run_folder import make_run_folder
 from systems.yaml_schema import load_checked, read_checked
 
 EXIT_BAD_INPUT = 2
@@ -346,17 +347,6 @@ ARROW_COLORS = {"contacting": (1.0, 0.85, 0.0, 1.0), "separating": (0.6, 0.2, 0.
 """Thesis Figure 4-10: yellow arrows for contacting contacts, purple for separating ones."""
 
 
-def make_run_folder(root: Path, name: str) -> Path:
-    """A new folder `root/<time>-modes-<name>`, never one that exists."""
-    stamp = time.strftime("%Y%m%d-%H%M%S")
-    folder, suffix = root / f"{stamp}-modes-{name}", 1
-    while folder.exists():
-        suffix += 1
-        folder = root / f"{stamp}-modes-{name}-{suffix}"
-    folder.mkdir(parents=True)
-    return folder
-
-
 def write_replay(built: SceneRows, lattice, output_dir: Path, name: str) -> Path:
     """Writes `replay.html`: one second per mode, each contact's velocity for the mode's sample
     velocity drawn as an arrow (yellow: contacting, purple: separating). Returns its path."""
@@ -375,7 +365,7 @@ def write_replay(built: SceneRows, lattice, output_dir: Path, name: str) -> Path
         _draw_mode(meshcat, built, lattice, m, length)
     meshcat.StopRecording()
     meshcat.PublishRecording()
-    folder = make_run_folder(Path(output_dir), name)
+    folder = make_run_folder(Path(output_dir), f"modes-{name}")
     (folder / "replay.html").write_text(meshcat.StaticHtml())
     return folder / "replay.html"
 

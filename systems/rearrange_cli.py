@@ -9,7 +9,6 @@ initial and final predicted states and an animated GIF of all of them into a run
 import argparse
 import json
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +17,8 @@ from planning.rearrangement.instance import Instance, make_instance
 from planning.rearrangement.planner import plan
 from planning.rearrangement.search import Plan
 from systems.problem_loader import ProblemError, load_problem
+from systems.rearrangement_plots import draw_state
+from systems.run_folder import make_run_folder
 
 RUNS_DIR = Path(__file__).resolve().parent.parent / "runs"
 
@@ -86,7 +87,7 @@ def write_replay(instance: Instance, result: Plan, runs_dir: Path = RUNS_DIR,
     from matplotlib import animation
     from matplotlib import pyplot as plt
 
-    folder = _new_folder(runs_dir, f"rearrange-{instance.name}")
+    folder = make_run_folder(runs_dir, f"rearrange-{instance.name}")
     states = result.states
     fig, axes = plt.subplots(1, 2, figsize=(10, 5))
     for ax, state, title in zip(axes, (states[0], states[-1]), ("initial", "final"), strict=True):
@@ -101,36 +102,6 @@ def write_replay(instance: Instance, result: Plan, runs_dir: Path = RUNS_DIR,
     plt.close(fig)
     (folder / "plan.json").write_text(json.dumps(plan_record(result), indent=1))
     return folder
-
-
-def _new_folder(root: Path, name: str) -> Path:
-    stem = root / f"{time.strftime('%Y%m%d-%H%M%S')}-{name}"
-    folder, suffix = stem, 1
-    while folder.exists():
-        suffix += 1
-        folder = Path(f"{stem}-{suffix}")
-    folder.mkdir(parents=True)
-    return folder
-
-
-def draw_state(ax: object, instance: Instance, state: np.ndarray, title: str) -> None:
-    """Draws the blocks at `state`, their goals (dotted) and the workspace on `ax`."""
-    from matplotlib.patches import Polygon, Rectangle
-
-    from planning.rearrangement.shapes import corners
-
-    ax.clear()
-    goals = instance.objective.evaluate(state).goals
-    for pose, goal, size, color in zip(state, goals, instance.sizes, instance.colors,
-                                       strict=True):
-        ax.add_patch(Polygon(corners(goal, size), fill=False, ls=":", ec=color))
-        ax.add_patch(Polygon(corners(pose, size), fc=color, ec="k", alpha=0.8))
-    for box, style in ((instance.bounds, "-"), (instance.in_bounds, "--")):
-        ax.add_patch(Rectangle(box[0], *(box[1] - box[0]), fill=False, ls=style, ec="k"))
-    ax.set_xlim(instance.bounds[0, 0], instance.bounds[1, 0])
-    ax.set_ylim(instance.bounds[0, 1], instance.bounds[1, 1])
-    ax.set_aspect("equal")
-    ax.set_title(title)
 
 
 def plan_record(result: Plan) -> dict:

@@ -17,17 +17,17 @@ import json
 import logging
 import math
 import time
-from datetime import datetime
 from pathlib import Path
 
 import numpy as np
-from pydrake.geometry import Meshcat, MeshcatParams
+from pydrake.geometry import Meshcat
 from pydrake.math import RigidTransform
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from tqdm import tqdm
 
 from hardware.pose_source import planar_pose
 from planning.pulling.planner import ContactModel
+from systems import run_folder
 from systems.plots import plot_bounds, plot_pull
 from systems.pull_controller import CartesianPlan, NoPath
 from systems.pulling_diagram import TIP_FRAME, PullingDiagram, build_pulling_diagram
@@ -58,23 +58,8 @@ CAMERA_TARGET = (0.52, 0.12, 0.34)
 
 
 def local_meshcat() -> Meshcat:
-    """A Meshcat server that listens on localhost only (Drake's default listens on
-    every interface), with the camera on the work table."""
-    meshcat = Meshcat(MeshcatParams(host="localhost"))
-    meshcat.SetCameraPose(np.array(CAMERA_POSITION), np.array(CAMERA_TARGET))
-    return meshcat
-
-
-def make_run_folder(root: Path, name: str) -> Path:
-    """A new folder `root/<time>-<name>`, never one that exists."""
-    stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
-    folder = root / f"{stamp}-{name}"
-    suffix = 1
-    while folder.exists():
-        suffix += 1
-        folder = root / f"{stamp}-{name}-{suffix}"
-    folder.mkdir(parents=True)
-    return folder
+    """A Meshcat on localhost with the camera on the work table."""
+    return run_folder.local_meshcat(CAMERA_POSITION, CAMERA_TARGET)
 
 
 def run_scenario(
@@ -89,29 +74,19 @@ def run_scenario(
     A replay needs Meshcat: one listening on localhost is made if none is given.
     `contact_models`: precomputed planner models of a planned pull (see
     `systems.pulling_diagram.planned_pull_models`)."""
-    folder = make_run_folder(Path(output_root), scenario.name or "scenario")
-    handler = logging.FileHandler(folder / "run.log")
-    handler.setLevel(logging.INFO)
-    handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(name)s: %(message)s"))
-    root = logging.getLogger()
-    root_level = root.level
-    root.setLevel(min(root_level, logging.INFO))  # NOTSET (0) already passes everything.
-    root.addHandler(handler)
-    try:
-        (folder / "scenario.yaml").write_text(dump_scenario(scenario))
-        if replay and meshcat is None:
-            meshcat = local_meshcat()
-        metrics = _simulate(scenario, folder, meshcat if replay else None, progress,
-                            contact_models)
-        (folder / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
-        log.info("wrote %s", folder)
-    except Exception:
-        log.exception("the run failed; what it wrote so far stays in %s", folder)
-        raise
-    finally:
-        root.removeHandler(handler)
-        root.setLevel(root_level)
-        handler.close()
+    folder = run_folder.make_run_folder(output_root, scenario.name or "scenario")
+    with run_folder.run_log(folder):
+        try:
+            (folder / "scenario.yaml").write_text(dump_scenario(scenario))
+            if replay and meshcat is None:
+                meshcat = local_meshcat()
+            metrics = _simulate(scenario, folder, meshcat if replay else None, progress,
+                                contact_models)
+            (folder / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+            log.info("wrote %s", folder)
+        except Exception:
+            log.exception("the run failed; what it wrote so far stays in %s", folder)
+            raise
     return RunResult(folder, metrics)
 
 

@@ -80,7 +80,7 @@ class Scenario:
 def load_scenario(path: str | Path) -> Scenario:
     """Loads `path` (and its chain of `base` files) into a checked Scenario."""
     path = Path(path)
-    scenario = _load_chain(path.resolve(), seen=())
+    scenario = load_chain(path.resolve(), Scenario)
     if not scenario.name:
         scenario.name = path.stem
     _resolve_model_files(scenario, path)
@@ -93,20 +93,48 @@ def dump_scenario(scenario: Scenario) -> str:
     return yaml_dump_typed(dc.replace(scenario, base=""))
 
 
-def _load_chain(path: Path, seen: tuple[Path, ...]) -> Scenario:
+def load_chain(path: Path, cls: type, seen: tuple[Path, ...] = ()):
+    """Loads scenario dataclass `cls` from `path`, over the values of its `base` file (and
+    that file's base, ...); `base` keeps the name given in `path`."""
     if path in seen:
         raise ScenarioError(f"{path}: base: the chain of base files loops back to this file")
-    node = read_checked(path, Scenario, ScenarioError, "scenario file", allow_empty=True)
+    node = read_checked(path, cls, ScenarioError, "scenario file", allow_empty=True)
     base = _base_of(node)
-    defaults = Scenario()
+    defaults = cls()
     if base:
         base_path = (path.parent / base).resolve()
         if not base_path.is_file():
             raise ScenarioError(f"{path}: base: no such scenario file '{base}'")
-        defaults = _load_chain(base_path, (*seen, path))
-    scenario = load_checked(path, node, Scenario, ScenarioError, defaults)
+        defaults = load_chain(base_path, cls, (*seen, path))
+    scenario = load_checked(path, node, cls, ScenarioError, defaults)
     scenario.base = base
     return scenario
+
+
+class _TagBlindLoader(yaml.SafeLoader):
+    """A safe loader that reads `!Tag` nodes (Drake's variant tags) as plain values."""
+
+
+_TagBlindLoader.add_multi_constructor(
+    "!", lambda loader, suffix, node: loader.construct_mapping(node)
+    if isinstance(node, yaml.MappingNode) else None)
+
+
+def has_field(path: Path, field: str, seen: tuple[Path, ...] = ()) -> bool:
+    """Whether the scenario file `path` or its chain of base files sets top-level `field`
+    (how `primitives run` tells a rearrangement scenario, which has `problem`, apart)."""
+    path = path.resolve()
+    try:
+        data = yaml.load(path.read_text(), Loader=_TagBlindLoader)  # noqa: S506 - safe
+    except (OSError, yaml.YAMLError):
+        return False  # the loader reports the file's problem
+    if not isinstance(data, dict) or path in seen:
+        return False
+    if field in data:
+        return True
+    base = data.get("base")
+    return isinstance(base, str) and bool(base) and has_field(path.parent / base, field,
+                                                              (*seen, path))
 
 
 def _base_of(node: yaml.Node | None) -> str:

@@ -1,6 +1,8 @@
 """The planner's entry point: plan one instance with ILS or epsilon-greedy rollouts."""
 
+import math
 import time
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -12,7 +14,9 @@ from planning.rearrangement.search import (
     SearchContext,
     epsilon_greedy_rollouts,
     iterated_local_search,
+    policy_step,
 )
+from planning.rearrangement.steering import Step
 
 METHODS = {"ils": iterated_local_search, "egreedy": epsilon_greedy_rollouts}
 
@@ -32,3 +36,31 @@ def plan(instance: Instance, method: str | None = None, seed: int = 0,
     sim = sim or make_simulator(instance)
     ctx = SearchContext(instance, sim, np.random.default_rng(seed), time.perf_counter() + limit)
     return METHODS[method](ctx, instance.initial)
+
+
+def next_step(instance: Instance, poses: np.ndarray, method: str | None = None,
+              seed: int | Sequence[int] = 0, time_limit: float = 1.0,
+              sim: PushSimulator | None = None, attempts: int = 50) -> Step | None:
+    """The one action that closed-loop execution runs next from measured `poses` (thesis 3.6.4:
+    "executes just one action from a policy, then [...] updates the estimated task state, and
+    replans"), with its predicted outcome. "egreedy": one action of pi_epsilon (up to
+    `attempts` samples until one changes the state); "ils": the first action of an ILS plan of
+    `time_limit` seconds. None when no action helps (or the state is already at the goal)."""
+    method = method or instance.params.method
+    sim = sim or make_simulator(instance)
+    rng = np.random.default_rng(seed)
+    poses = np.asarray(poses, dtype=float)
+    if method == "ils":
+        ctx = SearchContext(instance, sim, rng, time.perf_counter() + time_limit)
+        steps = iterated_local_search(ctx, poses).steps
+        return steps[0] if steps else None
+    if method != "egreedy":
+        raise ValueError(f"unknown method '{method}'; expected 'ils' or 'egreedy'")
+    ctx = SearchContext(instance, sim, rng, math.inf)
+    evaluation = instance.objective.evaluate(poses)
+    epsilon = 1.0 - instance.params.greedy_probability
+    for _ in range(attempts if not evaluation.success else 0):
+        step = policy_step(ctx, poses, evaluation, epsilon, ctx.scene)
+        if step is not None:
+            return step
+    return None

@@ -1,0 +1,67 @@
+"""The closed-loop rearrangement Diagram: the station and the push controller, wired by
+port name (the same names whichever pusher driver and pose source the scenario picks)."""
+
+from __future__ import annotations
+
+import dataclasses as dc
+
+import numpy as np
+from pydrake.geometry import Meshcat
+from pydrake.systems.framework import Context, Diagram, DiagramBuilder
+
+from hardware.pusher_driver import GANTRY_JOINTS, PUSHER_PORT_PREFIX
+from planning.rearrangement.instance import Instance
+from systems.rearrangement_controller import PushRearrangementController
+from systems.rearrangement_scenario import RearrangementScenario
+from systems.rearrangement_station import RearrangementStation, build_rearrangement_station
+
+
+@dc.dataclass
+class RearrangementDiagram:
+    """The Diagram and its parts."""
+
+    diagram: Diagram
+    station: RearrangementStation
+    controller: PushRearrangementController
+    instance: Instance
+    # Where the fence starts: (x, y, z, yaw), above the workspace's lower-left corner.
+    initial_position: np.ndarray
+
+    def initialize(self, root: Context) -> None:
+        """Puts the blocks at the instance's initial poses and the gantry at its start."""
+        self.station.set_block_poses(root, self.instance.initial)
+        plant = self.station.plant
+        context = plant.GetMyMutableContextFromRoot(root)
+        gantry = plant.GetModelInstanceByName("gantry")
+        for name, value in zip(GANTRY_JOINTS, self.initial_position, strict=True):
+            joint = plant.GetJointByName(name, gantry)
+            setter = joint.set_angle if name == "gantry_yaw" else joint.set_translation
+            setter(context, value)
+        interpolator = self.station.diagram.GetSubsystemByName("pusher.command_interpolator")
+        interpolator.set_initial_position(interpolator.GetMyMutableContextFromRoot(root),
+                                          self.initial_position)
+
+
+def build_rearrangement_diagram(scenario: RearrangementScenario, instance: Instance,
+                                meshcat: Meshcat | None = None) -> RearrangementDiagram:
+    """The station of `scenario` for `instance`, with its controller connected."""
+    builder = DiagramBuilder()
+    built = build_rearrangement_station(scenario, instance, meshcat)
+    station = builder.AddSystem(built.diagram)
+    unit = scenario.length_unit
+    corner = instance.bounds[0] * unit
+    z_up = built.block_height + scenario.execution.clearance + built.fence_height / 2
+    initial = np.array([corner[0], corner[1], z_up, 0.0])
+    controller = builder.AddNamedSystem("controller", PushRearrangementController(
+        instance, scenario.execution, built.blocks, built.block_height, built.fence_height,
+        unit, initial))
+    for name in built.blocks:
+        port = f"{name}.pose_measured"
+        builder.Connect(station.GetOutputPort(port), controller.GetInputPort(port))
+    builder.Connect(station.GetOutputPort(f"{PUSHER_PORT_PREFIX}.deflection"),
+                    controller.GetInputPort(f"{PUSHER_PORT_PREFIX}.deflection"))
+    builder.Connect(controller.GetOutputPort(f"{PUSHER_PORT_PREFIX}.position"),
+                    station.GetInputPort(f"{PUSHER_PORT_PREFIX}.position"))
+    diagram = builder.Build()
+    diagram.set_name("rearrangement")
+    return RearrangementDiagram(diagram, built, controller, instance, initial)

@@ -1,0 +1,173 @@
+"""Rearrangement scenario files: closed-loop push rearrangement (thesis 3.6.3-3.6.4) run in a
+Drake simulation, loaded into typed dataclasses.
+
+A scenario file is a rearrangement scenario when it (or its chain of `base` files) has a
+`problem:` field; `primitives run` tells the two kinds apart that way. Drake's
+`yaml_load_typed` needs real type objects, so this module must not use
+`from __future__ import annotations`.
+"""
+
+import dataclasses as dc
+from pathlib import Path
+
+from pydrake.multibody.plant import MultibodyPlantConfig
+from pydrake.systems.analysis import SimulatorConfig
+from pydrake.visualization import VisualizationConfig
+
+from hardware.pose_source import PoseSourceConfig, SimOptiTrack
+from hardware.pusher_driver import PusherDriverConfig, SimGantryDriver
+from systems.errors import ScenarioError
+
+
+@dc.dataclass
+class BlockPhysics:
+    """How the simulated world's blocks differ from the planner's Box2D model: each block
+    slides on a PlanarJoint whose viscous damping stands in for table friction, and blocks
+    touch each other and the fence through hydroelastic contact."""
+
+    # Height of every block, metres; 0: the block's smaller side (cubes).
+    height: float = 0.0
+    # Density of the blocks, kg/m^3 (wood, about 700).
+    density: float = 700.0
+    # Table friction as viscous damping per kg of block, N s/m/kg: a block left moving at
+    # the pusher's speed stops within 1/value seconds (quasi-static pushing). The joint's
+    # rotational damping follows for friction spread evenly over the footprint:
+    # value * mass * (a^2 + b^2) / 12.
+    table_damping: float = 60.0
+    # Hydroelastic modulus of the (compliant) blocks, Pa.
+    hydroelastic_modulus: float = 1.0e6
+    # Hunt-Crossley dissipation of the blocks' contacts, s/m.
+    dissipation: float = 5.0
+    # Coulomb friction coefficient of block-block and fence-block contacts.
+    friction: float = 0.3
+
+
+@dc.dataclass
+class PushExecution:
+    """How the controller executes the plan: one push at a time, replanning from measured
+    poses (thesis 3.6.4), with the top-contact retry of section 3.6.3."""
+
+    # Planner: "ils" or "egreedy"; empty: the problem's.
+    method: str = ""
+    # ILS only: seconds of planning before each push (its first action is executed).
+    replan_time_limit: float = 2.0
+    # Seed of the planner; push k plans with seed (seed, k).
+    seed: int = 0
+    # Speed of the fence during a push, m/s.
+    push_speed: float = 0.05
+    # Speed of the fence moving between pushes (above the blocks), m/s.
+    travel_speed: float = 0.25
+    # Speed of the fence going down and up, m/s.
+    vertical_speed: float = 0.1
+    # Speed of the fence passing the blocks' tops on its way down (where it may land on
+    # one), m/s.
+    touch_speed: float = 0.02
+    # Turning speed of the fence, rad/s.
+    yaw_speed: float = 4.0
+    # Clearance between the fence's bottom and the blocks' tops while travelling, m.
+    clearance: float = 0.015
+    # Pause above the pre-push pose before going down, for the gantry to settle, s.
+    dwell: float = 0.1
+    # Slide deflection that counts as the fence standing on a block, m.
+    top_contact_threshold: float = 0.0005
+    # On top-contact the fence is put this far behind its pre-push pose and the push is
+    # retried (thesis 3.6.3: 3 mm), m.
+    retry_offset: float = 0.003
+    # Retries of one push before it is given up (and the controller replans).
+    max_retries: int = 3
+    # Wait after each push before poses are read again, s.
+    settle_time: float = 0.2
+    # The run stops after this many pushes.
+    max_pushes: int = 1000
+    # Consecutive plans that find no useful push before the controller gives up.
+    max_failed_plans: int = 20
+    # Period of the controller's state machine, s.
+    control_period: float = 0.02
+
+
+@dc.dataclass
+class RearrangementScenario:
+    """Everything needed to run one problem closed loop in simulation."""
+
+    # A scenario file whose fields this one overrides, relative to this file; empty for
+    # none.
+    base: str = ""
+    # Name of the scenario, used in the run folder's name; the file's stem if empty.
+    name: str = ""
+    # The rearrangement problem: a name in scenarios/rearrangement/ (e.g. sorting-32) or a
+    # path relative to this file.
+    problem: str = ""
+    # Trial of the problem: its random initial state uses seed `initial.seed + trial`.
+    trial: int = 0
+    # Metres per problem unit (1 for the physical problems, which are in metres).
+    length_unit: float = 1.0
+    # The blocks' physics in the simulated world.
+    blocks: BlockPhysics = dc.field(default_factory=BlockPhysics)
+    # The MultibodyPlant's time step and contact model.
+    plant_config: MultibodyPlantConfig = dc.field(
+        default_factory=lambda: MultibodyPlantConfig(
+            time_step=0.02,
+            contact_model="hydroelastic_with_fallback",
+            discrete_contact_approximation="sap",
+        )
+    )
+    # The pusher driver: how `pusher.position` commands reach the fence.
+    pusher_driver: PusherDriverConfig = dc.field(default_factory=SimGantryDriver)
+    # The pose source (the thesis tracks the blocks with AprilTags from under the table);
+    # `bodies` empty: every block (block_0, block_1, ...).
+    pose_source: PoseSourceConfig = dc.field(
+        default_factory=lambda: SimOptiTrack(bodies=[], rate_hz=30.0, latency=0.05,
+                                             position_noise=0.0005, yaw_noise=0.005))
+    # How pushes are planned and executed.
+    execution: PushExecution = dc.field(default_factory=PushExecution)
+    # Simulated seconds to run at most (the thesis capped execution at 30 minutes).
+    simulation_duration: float = 1800.0
+    # The simulator's settings.
+    simulator_config: SimulatorConfig = dc.field(
+        default_factory=lambda: SimulatorConfig(target_realtime_rate=0.0)
+    )
+    # Meshcat visualization: what to draw, and how often.
+    visualization: VisualizationConfig = dc.field(
+        default_factory=lambda: VisualizationConfig(publish_period=0.1, publish_contacts=False)
+    )
+
+
+def load_rearrangement_scenario(path: str | Path) -> RearrangementScenario:
+    """Loads `path` (and its chain of `base` files) into a checked RearrangementScenario;
+    the problem's path is made absolute."""
+    from systems.problem_loader import resolve_problem
+    from systems.scenario import load_chain
+
+    path = Path(path)
+    scenario = load_chain(path.resolve(), RearrangementScenario)
+    scenario.name = scenario.name or path.stem
+    if not scenario.problem:
+        raise ScenarioError(f"{path}: problem: expected a problem name or file")
+    problem = Path(scenario.problem)
+    if problem.suffix in (".yaml", ".yml") and not problem.is_absolute():
+        problem = (path.resolve().parent / problem)
+    resolved = resolve_problem(problem)
+    if not resolved.is_file():
+        raise ScenarioError(f"{path}: problem: no such problem '{scenario.problem}'")
+    scenario.problem = str(resolved)
+    _check(scenario, path)
+    return scenario
+
+
+def _check(scenario: RearrangementScenario, path: Path) -> None:
+    e = scenario.execution
+    positive = {"length_unit": scenario.length_unit, "blocks.density": scenario.blocks.density,
+                "execution.push_speed": e.push_speed, "execution.travel_speed": e.travel_speed,
+                "execution.vertical_speed": e.vertical_speed,
+                "execution.touch_speed": e.touch_speed, "execution.yaw_speed": e.yaw_speed,
+                "execution.control_period": e.control_period,
+                "execution.top_contact_threshold": e.top_contact_threshold,
+                "simulation_duration": scenario.simulation_duration}
+    for field, value in positive.items():
+        if not value > 0:
+            raise ScenarioError(f"{path}: {field}: expected a positive number, got {value}")
+    if e.method not in ("", "ils", "egreedy"):
+        raise ScenarioError(f"{path}: execution.method: expected 'ils' or 'egreedy', "
+                            f"got '{e.method}'")
+    if e.method == "ils" and not e.replan_time_limit > 0:
+        raise ScenarioError(f"{path}: execution.replan_time_limit: expected a positive number")

@@ -1,0 +1,204 @@
+"""Closed-loop push rearrangement in Drake (thesis 3.6.3-3.6.4): the world, the pusher and its
+top-contact sensor, the controller's retry, and whole runs."""
+
+import dataclasses as dc
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from planning.rearrangement.instance import make_instance
+from planning.rearrangement.planner import next_step
+from systems.cli import main
+from systems.problem_loader import load_problem
+from systems.rearrangement_controller import (
+    Push,
+    PushRecord,
+    Speeds,
+    extend,
+    heading,
+    hold,
+)
+from systems.rearrangement_diagram import build_rearrangement_diagram
+from systems.rearrangement_run import run_rearrangement
+from systems.rearrangement_scenario import load_rearrangement_scenario
+from systems.scenario import SCENARIOS_DIR, ScenarioError, has_field
+from tests.replay import position_tracks
+
+DATA = Path(__file__).parent / "data"
+RUN_SCENARIO = DATA / "push_one_block_run.yaml"
+
+
+def test_heading_uses_the_fences_front_back_symmetry():
+    assert heading(np.array([1.0, 0.0]), 0.0) == pytest.approx(0.0)
+    # Pushing along -x with the fence at yaw 0: turning by pi is not needed.
+    assert heading(np.array([-1.0, 0.0]), 0.1) == pytest.approx(0.0, abs=1e-12)
+    assert heading(np.array([0.0, 1.0]), 3.5) == pytest.approx(math.pi / 2 + math.pi)
+    for yaw in np.linspace(-7, 7, 29):
+        h = heading(np.array([0.6, -0.8]), yaw)
+        assert abs(h - yaw) <= math.pi / 2 + 1e-9
+        assert math.sin(2 * h) == pytest.approx(math.sin(2 * math.atan2(-0.8, 0.6)))
+
+
+def test_motion_timing_follows_the_slowest_axis():
+    speeds = Speeds(travel=0.2, vertical=0.1, yaw=2.0, push=0.05)
+    m = extend(hold(np.zeros(4), 1.0), [np.array([0.2, 0.0, 0.0, 0.0]),
+                                        np.array([0.2, 0.0, 0.05, 0.0]),
+                                        np.array([0.2, 0.0, 0.05, 4.0])], speeds)
+    assert m.times == pytest.approx([1.0, 2.0, 2.5, 4.5])
+    assert m.at(1.5) == pytest.approx([0.1, 0, 0, 0])
+    assert m.at(0.0) == pytest.approx(np.zeros(4))
+    assert m.at(9.0) == pytest.approx([0.2, 0, 0.05, 4.0])
+    push = extend(hold(np.zeros(4), 0.0), [np.array([0.1, 0, 0, 0])], speeds, push=True)
+    assert push.end_time == pytest.approx(2.0)
+
+
+def test_next_step_egreedy_is_seeded_and_stops_at_the_goal():
+    instance = make_instance(load_problem(DATA / "push_one_block.yaml"))
+    a = next_step(instance, instance.initial, "egreedy", seed=[3, 0])
+    b = next_step(instance, instance.initial, "egreedy", seed=[3, 0])
+    assert a is not None and b is not None
+    assert a.action.start == pytest.approx(b.action.start)
+    assert a.action.distance == b.action.distance
+    assert not np.allclose(a.state, instance.initial)
+    goal = instance.initial.copy()
+    goal[0] = [0.03, 0.0, 0.0]
+    assert next_step(instance, goal, "egreedy", seed=0) is None
+    with pytest.raises(ValueError, match="unknown method"):
+        next_step(instance, instance.initial, "annealing")
+
+
+def test_next_step_ils_returns_the_first_action_of_an_improving_plan():
+    instance = make_instance(load_problem(DATA / "push_one_block.yaml"))
+    step = next_step(instance, instance.initial, "ils", seed=1, time_limit=0.5)
+    assert step is not None
+    assert step.action.target == 0  # the bystander is at its goal already
+
+
+def test_shipped_closed_loop_scenarios_load():
+    for name in ("sorting-32", "word-icra"):
+        path = SCENARIOS_DIR / f"{name}.yaml"
+        assert has_field(path, "problem")
+        scenario = load_rearrangement_scenario(path)
+        assert Path(scenario.problem).name == f"{name}.yaml"
+        assert scenario.plant_config.time_step == 0.02
+        assert scenario.simulation_duration == 1800
+    assert not has_field(SCENARIOS_DIR / "default.yaml", "problem")
+
+
+@pytest.mark.parametrize("text, message", [
+    ("problem: no-such-problem\n", "no such problem"),
+    ("execution:\n  method: egreedy\n", "problem: expected"),
+    ("problem: sorting-32\nexecution:\n  method: greedy\n", "execution.method"),
+    ("problem: sorting-32\nexecution:\n  push_speed: 0\n", "execution.push_speed"),
+    ("problem: sorting-32\nexecution:\n  push_sped: 0.1\n", "push_sped"),
+])
+def test_bad_rearrangement_scenarios_are_rejected(tmp_path, text, message):
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    with pytest.raises(ScenarioError, match=message):
+        load_rearrangement_scenario(path)
+
+
+def test_cli_exits_2_on_a_bad_rearrangement_scenario(tmp_path, capsys):
+    path = tmp_path / "bad.yaml"
+    path.write_text("problem: sorting-32\nexecution:\n  max_retries: many\n")
+    assert main(["run", str(path), "--no-replay", "--quiet"]) == 2
+    assert "max_retries" in capsys.readouterr().err
+
+
+def _diagram(scenario_changes: dict | None = None):
+    scenario = load_rearrangement_scenario(RUN_SCENARIO)
+    for key, value in (scenario_changes or {}).items():
+        setattr(scenario.execution, key, value)
+    instance = make_instance(load_problem(scenario.problem))
+    built = build_rearrangement_diagram(scenario, instance)
+    simulator = Simulator(built.diagram)
+    root = simulator.get_mutable_context()
+    built.initialize(root)
+    return scenario, instance, built, simulator, root
+
+
+def test_top_contact_is_sensed_and_the_push_retried_3mm_behind():
+    """The fence is sent down onto the top of the red block (at x = -0.03, side 25.4 mm):
+    the slide's deflection is sensed, and the push retried 3 mm further back each time until
+    the fence clears the block's edge and the push goes through (thesis 3.6.3)."""
+    scenario, instance, built, simulator, root = _diagram({"max_retries": 5})
+    simulator.Initialize()
+    controller = built.controller
+    context = controller.GetMyMutableContextFromRoot(root)
+    block = instance.initial[0]
+    start = np.array([block[0] - 0.004, block[1]])  # over the block's top, near its centre
+    push = Push(start, np.array([1.0, 0.0]), 0.03, 0, 0.0)
+    record = PushRecord(0.0, 0, tuple(start), (1.0, 0.0), 0.03, 0.0, 0.0, 0, 0, False, 0.0)
+    state = controller.state(context)
+    state = controller.begin_push(dc.replace(state, records=(record,)), push, 0.0)
+    context.get_mutable_abstract_state(0).set_value(state)
+    simulator.AdvanceTo(12.0)
+    final = controller.state(context)
+    executed = final.records[0]
+    assert final.top_contacts >= 2
+    assert executed.retries == final.top_contacts
+    assert executed.executed
+    assert executed.start[0] == pytest.approx(start[0] - 0.003 * executed.retries)
+    moved = built.station.true_block_poses(root)[0, 0] - block[0]
+    assert moved > 0.005
+
+
+def test_top_contact_gives_up_after_max_retries():
+    scenario, instance, built, simulator, root = _diagram({"max_retries": 1})
+    simulator.Initialize()
+    controller = built.controller
+    context = controller.GetMyMutableContextFromRoot(root)
+    block = instance.initial[0]
+    start = np.array([block[0] + 0.006, block[1]])  # far from the edge it retreats to
+    push = Push(start, np.array([1.0, 0.0]), 0.03, 0, 0.0)
+    record = PushRecord(0.0, 0, tuple(start), (1.0, 0.0), 0.03, 0.0, 0.0, 0, 0, False, 0.0)
+    state = controller.begin_push(dc.replace(controller.state(context), records=(record,),
+                                             planned=1), push, 0.0)
+    context.get_mutable_abstract_state(0).set_value(state)
+    # Stop right after the second top contact: the push is given up, the fence lifted.
+    t = 0.0
+    while controller.state(context).top_contacts < 2 and t < 10.0:
+        t += 0.1
+        simulator.AdvanceTo(t)
+    final = controller.state(context)
+    assert final.top_contacts == 2
+    assert final.phase == "wait"
+    assert not final.records[0].executed
+    # Landing on the block barely disturbs it (under a millimetre, a degree or so).
+    after = built.station.true_block_poses(root)[0]
+    assert after[:2] == pytest.approx(block[:2], abs=1e-3)
+    assert after[2] == pytest.approx(block[2], abs=0.02)
+
+
+@pytest.fixture(scope="module")
+def closed_loop_run(tmp_path_factory):
+    scenario = load_rearrangement_scenario(RUN_SCENARIO)
+    return run_rearrangement(scenario, tmp_path_factory.mktemp("runs"), progress=False)
+
+
+def test_closed_loop_run_reaches_the_goal_in_drake(closed_loop_run):
+    metrics = closed_loop_run.metrics
+    assert metrics["success"] and metrics["success_measured"]
+    assert metrics["objects_at_goal"] == 2
+    assert 1 <= metrics["pushes"] <= 30
+    assert metrics["stop_reason"] == "goal reached (measured)"
+    folder = closed_loop_run.folder
+    for name in ("scenario.yaml", "metrics.json", "pushes.csv", "arrangement.png",
+                 "cost.png", "replay.html", "run.log"):
+        assert (folder / name).is_file(), name
+    assert json.loads((folder / "metrics.json").read_text()) == metrics
+    rows = (folder / "pushes.csv").read_text().splitlines()
+    assert len(rows) == 1 + metrics["planned_pushes"]
+
+
+def test_closed_loop_replay_shows_the_block_moving(closed_loop_run):
+    tracks = position_tracks((closed_loop_run.folder / "replay.html").read_text())
+    mover = [keys for path, keys in tracks.items() if path.endswith("block_0/block_0")]
+    assert mover, sorted(tracks)[:10]
+    first, last = mover[0][0][1], mover[0][-1][1]
+    assert last[0] - first[0] == pytest.approx(0.06, abs=0.012)
