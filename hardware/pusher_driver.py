@@ -12,6 +12,7 @@ The contract, shared by every implementation (port names of the station):
 """
 
 import dataclasses as dc
+import math
 
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
@@ -46,6 +47,11 @@ class SimGantryDriver:
     kp_yaw: float = 2.0e3
     # Derivative gain of the yaw joint, N m s/rad.
     kd_yaw: float = 30.0
+    # Largest force of the x, y and z drives, N (inf: none). A limit stalls the fence in a
+    # jam of blocks, but it must allow the heavy carriages' accelerations.
+    force_limit: float = math.inf
+    # Largest torque of the yaw drive, N m (inf: none).
+    torque_limit: float = math.inf
     # Mass of each gantry carriage, kg: heavy, so that block contacts barely disturb it.
     carriage_mass: float = 20.0
     # Stiffness of the fence's return spring, N/m (a PD actuator on the slide, held at 0).

@@ -87,7 +87,7 @@ def _simulate(scenario: RearrangementScenario, instance, folder: Path,
     log.info("running '%s' (%d blocks) for at most %.0f simulated s", scenario.name,
              instance.num_objects, scenario.simulation_duration)
     simulator.Initialize()
-    _advance(simulator, built, scenario.simulation_duration, progress)
+    failure = _advance(simulator, built, scenario.simulation_duration, progress)
     wall = time.perf_counter() - wall_start
     state = built.controller.state(built.controller.GetMyContextFromRoot(root))
     final = built.station.true_block_poses(root)
@@ -101,28 +101,40 @@ def _simulate(scenario: RearrangementScenario, instance, folder: Path,
         meshcat.StopRecording()
         meshcat.PublishRecording()
         (folder / "replay.html").write_text(meshcat.StaticHtml())
-    return _metrics(scenario, built, root, state, final, wall)
+    metrics = _metrics(scenario, built, root, state, final, wall)
+    if failure:
+        metrics["stop_reason"] = failure
+    return metrics
 
 
 def _advance(simulator: Simulator, built: RearrangementDiagram, duration: float,
-             progress: bool) -> None:
-    """Simulates until `duration`, or a little past the controller being done."""
+             progress: bool) -> str:
+    """Simulates until `duration`, or a little past the controller being done. If the
+    contact solver fails (SAP can, rarely, in a jam of many blocks), the run stops there and
+    the reason is returned, so that everything up to it is still written; "" otherwise."""
     root = simulator.get_context()
     controller_context = built.controller.GetMyContextFromRoot(root)
     bar = tqdm(total=duration, disable=not progress, leave=False,
                bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} simulated s {postfix}")
     t = root.get_time()
-    while t < duration - 1e-9:
-        t = min(duration, t + CHUNK)
-        simulator.AdvanceTo(t)
-        state = built.controller.state(controller_context)
-        bar.update(t - bar.n)
-        bar.set_postfix_str(f"{state.pushes} pushes")
-        if state.phase == "done":
-            log.info("t = %.1f s: %s", t, state.reason)
-            simulator.AdvanceTo(min(duration, t + SETTLE_TIME))
-            break
-    bar.close()
+    try:
+        while t < duration - 1e-9:
+            t = min(duration, t + CHUNK)
+            simulator.AdvanceTo(t)
+            state = built.controller.state(controller_context)
+            bar.update(t - bar.n)
+            bar.set_postfix_str(f"{state.pushes} pushes")
+            if state.phase == "done":
+                log.info("t = %.1f s: %s", t, state.reason)
+                simulator.AdvanceTo(min(duration, t + SETTLE_TIME))
+                break
+    except RuntimeError as e:
+        reason = f"simulation failed at t = {root.get_time():.2f} s: {str(e).splitlines()[0]}"
+        log.error("%s; writing the run up to there", reason)
+        return reason
+    finally:
+        bar.close()
+    return ""
 
 
 def _write_pushes(path: Path, state: ControllerState) -> None:

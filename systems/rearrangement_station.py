@@ -155,7 +155,8 @@ def add_gantry(plant: MultibodyPlant, config: SimGantryDriver, fence_size: np.nd
             joint = PrismaticJoint(name, parent, body.body_frame(), axes[name])
         else:
             joint = RevoluteJoint(name, parent, body.body_frame(), [0, 0, 1])
-        plant.AddJointActuator(name, plant.AddJoint(joint))
+        limit = config.torque_limit if name == "gantry_yaw" else config.force_limit
+        plant.AddJointActuator(name, plant.AddJoint(joint), limit)
         parent = body.body_frame()
     depth, width = fence_size
     fence = plant.AddRigidBody("fence", model, SpatialInertia.SolidBoxWithMass(

@@ -202,3 +202,25 @@ def test_closed_loop_replay_shows_the_block_moving(closed_loop_run):
     assert mover, sorted(tracks)[:10]
     first, last = mover[0][0][1], mover[0][-1][1]
     assert last[0] - first[0] == pytest.approx(0.06, abs=0.012)
+
+
+def test_a_solver_failure_stops_the_run_but_keeps_its_results(tmp_path, monkeypatch):
+    """SAP can fail in a jam of many blocks; the run must still write what it has."""
+    import systems.rearrangement_run as run_module
+
+    class FailingSimulator(Simulator):
+        def AdvanceTo(self, t):  # noqa: N802 - Drake's name.
+            if t > 3.0:
+                raise RuntimeError("The SAP solver failed to converge at simulation time = 3\n"
+                                   "Reasons ...")
+            return super().AdvanceTo(t)
+
+    monkeypatch.setattr(run_module, "Simulator", FailingSimulator)
+    scenario = load_rearrangement_scenario(RUN_SCENARIO)
+    result = run_rearrangement(scenario, tmp_path, replay=False, progress=False)
+    assert result.metrics["stop_reason"].startswith("simulation failed at t = 3.00 s: The SAP")
+    assert result.metrics["planned_pushes"] >= 1
+    assert not result.metrics["success"]
+    for name in ("metrics.json", "pushes.csv", "arrangement.png", "run.log"):
+        assert (result.folder / name).is_file(), name
+    assert "simulation failed" in (result.folder / "run.log").read_text()
