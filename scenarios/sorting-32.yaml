@@ -7,3 +7,7 @@ problem: sorting-32
 execution:
   method: egreedy
 simulation_duration: 1800
+# The replay is a time-lapse (one frame a simulated second): at Meshcat's usual 10 frames
+# a second, 30 minutes of 32 blocks make a replay.html of over 200 MB.
+visualization:
+  publish_period: 1.0

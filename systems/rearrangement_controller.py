@@ -27,6 +27,7 @@ from pydrake.systems.framework import BasicVector, Context, LeafSystem, State
 from hardware.pose_source import PoseMeasurement, planar_pose
 from planning.rearrangement.instance import Instance
 from planning.rearrangement.planner import make_simulator, next_step
+from systems.errors import ScenarioError
 from systems.rearrangement_scenario import PushExecution
 
 log = logging.getLogger(__name__)
@@ -151,7 +152,13 @@ class PushRearrangementController(LeafSystem):
                  block_height: float, fence_height: float, length_unit: float,
                  initial_position: np.ndarray):
         super().__init__()
-        self._instance, self._execution = instance, execution
+        margin = execution.band_margin / length_unit
+        shrunk = instance.in_bounds + np.array([[margin, margin], [-margin, -margin]])
+        if np.any(shrunk[1] <= shrunk[0]):
+            raise ScenarioError(f"execution.band_margin {execution.band_margin} leaves no room "
+                             "inside the out-of-bounds band")
+        self._instance = dc.replace(instance, in_bounds=shrunk)
+        self._execution = execution
         self._unit = length_unit
         self._sim = make_simulator(instance)  # scratch: set_state() resets it before each use
         self._z_push = block_height / 2

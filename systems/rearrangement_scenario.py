@@ -81,6 +81,10 @@ class PushExecution:
     max_pushes: int = 1000
     # Consecutive plans that find no useful push before the controller gives up.
     max_failed_plans: int = 20
+    # The controller plans as if the out-of-bounds band were this much wider, m: pushes in
+    # the real world carry blocks a little further than the planner predicts, and a block
+    # deep in the band cannot be pushed back (the fence cannot get behind it).
+    band_margin: float = 0.01
     # Period of the controller's state machine, s.
     control_period: float = 0.02
 
@@ -169,5 +173,7 @@ def _check(scenario: RearrangementScenario, path: Path) -> None:
     if e.method not in ("", "ils", "egreedy"):
         raise ScenarioError(f"{path}: execution.method: expected 'ils' or 'egreedy', "
                             f"got '{e.method}'")
+    if e.band_margin < 0:
+        raise ScenarioError(f"{path}: execution.band_margin: expected a length >= 0")
     if e.method == "ils" and not e.replan_time_limit > 0:
         raise ScenarioError(f"{path}: execution.replan_time_limit: expected a positive number")

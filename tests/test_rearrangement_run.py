@@ -224,3 +224,23 @@ def test_a_solver_failure_stops_the_run_but_keeps_its_results(tmp_path, monkeypa
     for name in ("metrics.json", "pushes.csv", "arrangement.png", "run.log"):
         assert (result.folder / name).is_file(), name
     assert "simulation failed" in (result.folder / "run.log").read_text()
+
+
+def test_closed_loop_benchmark_rows_and_merge(tmp_path, monkeypatch):
+    from benchmarks import closed_loop as bench
+
+    trials = [{"success": True, "fraction_at_goal": 1.0, "pushes": 10, "simulated_time": 30.0,
+               "wall_time": 5.0},
+              {"success": False, "fraction_at_goal": 0.5, "pushes": 30, "simulated_time": 90.0,
+               "wall_time": 9.0}]
+    row = bench.summarize("sorting-32", trials)
+    assert row["successes"] == 1 and row["success_rate"] == 0.5
+    assert row["success_stderr"] == pytest.approx(math.sqrt(0.25 / 2))
+    assert row["fraction_at_goal"] == 0.75 and row["mean_pushes"] == 20
+    output = tmp_path / "closed-loop.json"
+    monkeypatch.setattr(bench, "OUTPUT", output)
+    output.write_text(json.dumps({"rows": [{"problem": "word-icra", "trials": 3},
+                                           {"problem": "sorting-32", "trials": 9}]}))
+    merged = bench.merge([row])["rows"]
+    assert [r["problem"] for r in merged] == ["sorting-32", "word-icra"]
+    assert merged[0]["trials"] == 2 and merged[1]["trials"] == 3

@@ -1,0 +1,99 @@
+"""Table 3.4 of the thesis: the physical problems Sorting-32 and Word-IcRa executed closed loop
+(section 3.6.4), here in the Drake world of `scenarios/<name>.yaml` instead of on the ABB arm.
+
+    python benchmarks/closed_loop.py [--problems sorting-32 word-icra] [--trials N]
+
+Trial k runs the scenario with the problem's trial k (its random start: seed + k) and the
+planner's seed k, for at most the scenario's 30 simulated minutes, without a replay. A trial
+succeeds when every block is at its goal (true poses). Writes
+benchmarks/results/closed-loop.json, replacing only the rows of the problems run.
+"""
+
+import argparse
+import json
+import logging
+import math
+import tempfile
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from systems.rearrangement_run import run_rearrangement
+from systems.rearrangement_scenario import load_rearrangement_scenario
+from systems.scenario import SCENARIOS_DIR
+
+RESULTS = Path(__file__).resolve().parent / "results"
+OUTPUT = RESULTS / "closed-loop.json"
+PROBLEMS = ("sorting-32", "word-icra")
+# Thesis Table 3.4 (hardware, epsilon-greedy, 5 trials each): (% objects at goal, successes).
+THESIS = {"sorting-32": (100.0, 5), "word-icra": (98.75, 3)}
+TRIAL_FIELDS = ("success", "objects_at_goal", "fraction_at_goal", "pushes", "top_contacts",
+                "given_up_pushes", "stop_reason", "simulated_time", "wall_time",
+                "planning_wall_time")
+
+
+def run_trial(name: str, trial: int, root: Path) -> dict:
+    """The metrics of trial `trial` of scenario `name`."""
+    scenario = load_rearrangement_scenario(SCENARIOS_DIR / f"{name}.yaml")
+    scenario.trial = trial
+    scenario.execution.seed = trial
+    result = run_rearrangement(scenario, root, replay=False, progress=False)
+    return {k: result.metrics[k] for k in TRIAL_FIELDS}
+
+
+def summarize(name: str, trials: list[dict]) -> dict:
+    """One row of the output JSON."""
+    n = len(trials)
+    rate = sum(t["success"] for t in trials) / n
+    return {
+        "problem": name, "trials": n, "successes": sum(t["success"] for t in trials),
+        "success_rate": rate, "success_stderr": math.sqrt(rate * (1 - rate) / n),
+        "fraction_at_goal": float(np.mean([t["fraction_at_goal"] for t in trials])),
+        "mean_pushes": float(np.mean([t["pushes"] for t in trials])),
+        "mean_simulated_time": float(np.mean([t["simulated_time"] for t in trials])),
+        "mean_wall_time": float(np.mean([t["wall_time"] for t in trials])),
+        "per_trial": trials,
+    }
+
+
+def merge(rows: list[dict]) -> dict:
+    """The output JSON: the rows of this run, and the kept rows of other problems."""
+    old = json.loads(OUTPUT.read_text())["rows"] if OUTPUT.is_file() else []
+    names = {r["problem"] for r in rows}
+    kept = [r for r in old if r["problem"] not in names]
+    order = {p: i for i, p in enumerate(PROBLEMS)}
+    return {"rows": sorted(kept + rows, key=lambda r: order.get(r["problem"], 99))}
+
+
+def print_table(rows: list[dict]) -> None:
+    print(f"{'problem':<12} {'trials':>6} {'at goal':>8} {'successes':>10} "
+          f"{'thesis at goal':>15} {'thesis':>7} {'pushes':>7} {'sim s':>7} {'wall s':>7}")
+    for r in rows:
+        at_goal, successes = THESIS.get(r["problem"], (math.nan, math.nan))
+        print(f"{r['problem']:<12} {r['trials']:>6} {100 * r['fraction_at_goal']:>7.2f}% "
+              f"{r['successes']:>4} / {r['trials']:<3} {at_goal:>14.2f}% {successes:>3} / 5 "
+              f"{r['mean_pushes']:>7.0f} {r['mean_simulated_time']:>7.0f} "
+              f"{r['mean_wall_time']:>7.0f}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--problems", nargs="+", default=list(PROBLEMS), choices=PROBLEMS)
+    parser.add_argument("--trials", type=int, default=1, help="trials per problem (thesis: 5)")
+    args = parser.parse_args()
+    logging.basicConfig(level=logging.WARNING)
+    rows = []
+    with tempfile.TemporaryDirectory() as runs:
+        for name in args.problems:
+            trials = [run_trial(name, k, Path(runs))
+                      for k in tqdm(range(args.trials), desc=name)]
+            rows.append(summarize(name, trials))
+    RESULTS.mkdir(exist_ok=True)
+    OUTPUT.write_text(json.dumps(merge(rows), indent=1) + "\n")
+    print_table(rows)
+    print(f"wrote {OUTPUT}")
+
+
+if __name__ == "__main__":
+    main()
