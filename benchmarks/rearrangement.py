@@ -7,7 +7,8 @@ Each trial plans from a fresh random start (the problem's seed + the trial index
 seed is the trial index) within the problem's time limit (20, 20, 20, 30, 600 s). "character"
 cycles through the letters A-Z (trial k plans letter k mod 26); any problem file's name may be
 given as well. A trial succeeds when every object is at its goal. Writes
-benchmarks/results/rearrangement-<method>.json; single process (two gave no gain here).
+benchmarks/results/rearrangement-<method>.json, replacing only the rows of the problems run
+(the other problems' rows are kept); single process (two gave no gain here).
 """
 
 import argparse
@@ -66,6 +67,24 @@ def summarize(name: str, outcomes: list[tuple[bool, float, float, float]]) -> di
             "mean_seconds": float(np.mean([o[2] for o in outcomes]))}
 
 
+def read_rows(path: Path) -> list[dict]:
+    """The rows of an earlier results file; none if it is missing or unreadable."""
+    try:
+        rows = json.loads(path.read_text())["rows"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return []
+    return [r for r in rows if isinstance(r, dict) and "problem" in r]
+
+
+def merge_rows(old: list[dict], new: list[dict]) -> list[dict]:
+    """`old` with the rows of the problems in `new` replaced (a run of some problems keeps the
+    other problems' rows), in the order of PROBLEMS, then any other problems as they came."""
+    merged = {r["problem"]: r for r in old}
+    merged.update({r["problem"]: r for r in new})
+    order = [p for p in PROBLEMS if p in merged] + [p for p in merged if p not in PROBLEMS]
+    return [merged[p] for p in order]
+
+
 def print_table(method: str, rows: list[dict]) -> None:
     """The measured rows beside the thesis' table."""
     table = "3.2" if method == "ils" else "3.3"
@@ -100,7 +119,7 @@ def main(argv: list[str] | None = None) -> int:
     rows = [summarize(p, outcomes[p]) for p in args.problems]
     RESULTS.mkdir(parents=True, exist_ok=True)
     out = RESULTS / f"rearrangement-{args.method}.json"
-    out.write_text(json.dumps({"rows": rows}, indent=2) + "\n")
+    out.write_text(json.dumps({"rows": merge_rows(read_rows(out), rows)}, indent=2) + "\n")
     print_table(args.method, rows)
     print(f"\nwrote {out} ({time.perf_counter() - start:.0f} s)")
     return 0

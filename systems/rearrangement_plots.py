@@ -25,8 +25,9 @@ def draw_state(ax: plt.Axes, instance: Instance, state: np.ndarray, title: str) 
         ax.add_patch(Polygon(corners(pose, size), fc=color, ec="k", alpha=0.8))
     for box, style in ((instance.bounds, "-"), (instance.in_bounds, "--")):
         ax.add_patch(Rectangle(box[0], *(box[1] - box[0]), fill=False, ls=style, ec="k"))
-    ax.set_xlim(instance.bounds[0, 0], instance.bounds[1, 0])
-    ax.set_ylim(instance.bounds[0, 1], instance.bounds[1, 1])
+    pad = float(np.max(instance.sizes))  # blocks pushed past the workspace stay in view
+    ax.set_xlim(instance.bounds[0, 0] - pad, instance.bounds[1, 0] + pad)
+    ax.set_ylim(instance.bounds[0, 1] - pad, instance.bounds[1, 1] + pad)
     ax.set_aspect("equal")
     ax.set_title(title)
 

@@ -9,19 +9,29 @@ import dataclasses as dc
 
 import numpy as np
 
-from planning.rearrangement.shapes import overlaps
-
 OVERSHOOT = 1.0
 """A greedy push ends this far (in block sides) past the point where it would carry its target
 straight to the goal's projection on the push line; the steering function's state is almost
 always well before (d_g stays the upper bound)."""
-GAP = 0.02
-"""Clearance between pusher and target at the nearest pre-push pose, in block sides."""
-BACKOFF = 0.25
-"""Step by which a colliding pre-push pose is moved back, in block sides."""
+GAP = 0.01
+"""Clearance between the pusher at its pre-push pose and the target, and between it and any
+other object, in block sides (0.04 for the thesis' 4 x 4 blocks). The thesis only asks for a
+collision-free pre-push pose (3.4.1); a small clearance lets the 0.5-deep pusher into the 1-wide
+gaps between blocks at their goals (Character's cells are 5 apart), e.g. to nudge a block that
+stopped a few tenths short of a cell next to a placed neighbour."""
 MAX_BACKOFF = 3.0
-"""Largest total back-off before the sample is rejected, in block sides."""
+"""Largest distance the pre-push pose may lie behind the nearest one, in block sides: when
+another object blocks the pose next to the target, the pusher starts right behind it (and pushes
+it on), and the sample is rejected if that is farther than this."""
 TRIES = 20
+OFFSET_SPREAD = 0.5
+"""The pusher's sideways offset from the target's centre is sampled uniformly within this
+fraction of the largest offset at which its sweep still meets the target. The thesis only asks
+that the push meet the object (3.4.1); with the 3-wide fence on 4-wide blocks, the central half
+keeps the fence across the block's centre line, so pushes mostly translate (and a flat fence
+squares the block up) instead of spinning it, while still turning it a little. Measured on
+Character states where one block was stuck a few tenths short of its cell beside a neighbour,
+ILS escaped in 12 of 12 runs of 6 s with it against 6 of 12 with the full range."""
 """Samples tried before giving up on one action."""
 
 
@@ -111,24 +121,62 @@ def _place(scene: Scene, poses: np.ndarray, target: int, direction: np.ndarray, 
     along, across = _extents(poses[target], size, direction)
     depth, width = scene.pusher_size
     reach = across + width / 2 - GAP * size.max()
-    offset = 0.0 if scene.velocity_set == "com" else rng.uniform(-reach, reach)
+    offset = 0.0 if scene.velocity_set == "com" else OFFSET_SPREAD * rng.uniform(-reach, reach)
     normal = np.array([-direction[1], direction[0]])
     base = poses[target, :2] + offset * normal
-    angle = np.arctan2(direction[1], direction[0])
-    pusher = np.array([depth, width])
-    back = along + depth / 2 + GAP * size.max()
-    step = BACKOFF * size.max()
-    while back <= along + depth / 2 + MAX_BACKOFF * size.max():
-        start = base - back * direction
-        pose = np.array([start[0], start[1], angle])
-        if not np.any(overlaps(pose, pusher, poses, scene.sizes)):
-            travel = _clip_travel(start, direction, back - along - depth / 2 + distance,
-                                  scene.bounds)
-            if not _inside(start, scene.bounds) or travel <= 0:
-                return None
-            return Action(start, direction, travel, greedy, target)
-        back += step
-    return None
+    nearest = along + depth / 2 + GAP * size.max()
+    back = free_backoff(base, direction, np.array([depth, width]), poses, scene.sizes, target,
+                        nearest, GAP * size.max())
+    if back > nearest + MAX_BACKOFF * size.max():
+        return None
+    start = base - back * direction
+    travel = _clip_travel(start, direction, back - along - depth / 2 + distance, scene.bounds)
+    if not _inside(start, scene.bounds) or travel <= 0:
+        return None
+    return Action(start, direction, travel, greedy, target)
+
+
+def blocking_intervals(base: np.ndarray, direction: np.ndarray, pusher: np.ndarray,
+                       poses: np.ndarray, sizes: np.ndarray) -> np.ndarray:
+    """(m, 2) open intervals (lo, hi) of the back-off b for which the pusher (depth, width),
+    centred at base - b * direction and facing `direction`, overlaps each rectangle; empty
+    intervals have lo >= hi. Exact, by the separating axis theorem: the pusher's projection on
+    each of the four candidate axes moves linearly with b, so each axis gives an interval and
+    the rectangles overlap on the intersection of the four."""
+    poses, sizes = np.atleast_2d(poses), np.atleast_2d(sizes)
+    normal = np.array([-direction[1], direction[0]])
+    c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
+    u, w = np.column_stack([c, s]), np.column_stack([-s, c])  # (m, 2) block axes
+    axes = np.stack([np.broadcast_to(direction, u.shape), np.broadcast_to(normal, u.shape), u, w],
+                    axis=1)  # (m, 4, 2)
+    rp = (pusher[0] / 2 * np.abs(axes @ direction) + pusher[1] / 2 * np.abs(axes @ normal))
+    rb = (sizes[:, :1] / 2 * np.abs(np.einsum("mkj,mj->mk", axes, u))
+          + sizes[:, 1:] / 2 * np.abs(np.einsum("mkj,mj->mk", axes, w)))
+    gap = np.einsum("mkj,mj->mk", axes, base - poses[:, :2])  # (base - c_j) . a
+    rate = axes @ direction  # d(c_p . a) / db = -(d . a)
+    radius = rp + rb
+    moving = np.abs(rate) > 1e-12
+    safe = np.where(moving, rate, 1.0)
+    e1, e2 = (gap - radius) / safe, (gap + radius) / safe
+    lo = np.where(moving, np.minimum(e1, e2), np.where(np.abs(gap) < radius, -np.inf, np.inf))
+    hi = np.where(moving, np.maximum(e1, e2), np.where(np.abs(gap) < radius, np.inf, -np.inf))
+    return np.column_stack([lo.max(axis=1), hi.min(axis=1)])
+
+
+def free_backoff(base: np.ndarray, direction: np.ndarray, pusher: np.ndarray,
+                 poses: np.ndarray, sizes: np.ndarray, target: int, nearest: float,
+                 clearance: float) -> float:
+    """The least back-off b >= `nearest` at which the pusher at base - b * direction is at
+    least `clearance` (along the push line) clear of every object but `target`."""
+    others = np.arange(len(poses)) != target
+    intervals = blocking_intervals(base, direction, pusher, poses[others], sizes[others])
+    intervals = intervals[(intervals[:, 0] < intervals[:, 1]) & (intervals[:, 1] > nearest)]
+    back = nearest
+    for lo, hi in intervals[np.argsort(intervals[:, 0])]:
+        if lo - clearance > back:
+            break
+        back = max(back, hi + clearance)
+    return float(back)
 
 
 def _inside(point: np.ndarray, bounds: np.ndarray) -> bool:

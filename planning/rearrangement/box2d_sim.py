@@ -196,18 +196,28 @@ class Box2DPushSim:
         world.Step(0.0, ITERATIONS, ITERATIONS)  # marks the new contacts touching or not
         for body in bodies:
             body.awake = False
-        poses = self._poses.copy()
         every, inv = self.params.record_every, 1.0 / self.scale
         # The first step has no contacts yet (they are made at its end), so nothing moves.
-        states, travels = [poses.copy(), poses.copy()], [0.0, STEP_TRAVEL * inv]
+        # Recorded steps: 0 and 1, then every `every`-th and the last; each recorded state is
+        # the previous one with the blocks that may have moved read back (one preallocated
+        # array: the per-step Python work is most of a rollout's cost after Box2D's own).
+        ks = [k for k in range(2, n_steps + 1) if k % every == 0 or k == n_steps]
+        states = np.empty((len(ks) + 2, len(bodies), 3))
+        states[0] = states[1] = self._poses
+        travels = np.empty(len(ks) + 2)
+        travels[0], travels[1] = 0.0, STEP_TRAVEL * inv
+        travels[2:] = np.array(ks, dtype=float) * STEP_TRAVEL * inv
+        moving, step = self.touch.moving, world.Step
+        row = 2
         for k in range(2, n_steps + 1):
-            world.Step(TIME_STEP, ITERATIONS, ITERATIONS)
+            step(TIME_STEP, ITERATIONS, ITERATIONS)
             if k % every and k != n_steps:
                 continue
-            for i in self.touch.moving:
+            current = states[row]
+            current[:] = states[row - 1]
+            for i in moving:
                 body = bodies[i]
                 p = body.position
-                poses[i] = (p[0] * inv, p[1] * inv, body.angle)
-            states.append(poses.copy())
-            travels.append(k * STEP_TRAVEL * inv)
-        return PushResult(np.array(travels), np.array(states))
+                current[i] = (p[0] * inv, p[1] * inv, body.angle)
+            row += 1
+        return PushResult(travels, states)

@@ -107,6 +107,8 @@ class PlannerParams:
     # ILS: initial temperature rho_0 of the annealing schedule (Algorithm 3, lines 5-6).
     temperature: float = 1.7
     # ILS: actions per local search, N_search of Algorithm 3 (not given in the thesis).
+    # 10: by then the annealed epsilon is ~0.003 (rho_0 = 1.7); 5 and 30 escaped Character's
+    # stuck states no better in our tests.
     search_length: int = 10
     # Planning time limit in seconds (thesis 3.6.2).
     time_limit: float = 20.0

@@ -25,12 +25,29 @@ def steer(result: PushResult, objective: Objective) -> int:
     return int(np.argmin(objective.costs(result.states)))
 
 
-def valid_prefix(result: PushResult, in_bounds: np.ndarray) -> PushResult:
-    """The recorded states of `result` before the first one with an object's centre outside
-    `in_bounds` ([[xmin, ymin], [xmax, ymax]]): a push stops where it would move an object
-    into the virtual out-of-bounds band (thesis 3.6.1)."""
+BOUNDS_SLACK = 1e-3
+"""How far (a fraction of the in-bounds area's larger side) a push may move an object further
+out than it was at the push's start before the push is cut. Box2D lets touching blocks
+interpenetrate by up to its linear slop, and when a state is set again those overlaps are
+pushed apart, so blocks near the edge jitter by ~1e-3 block sides at the start of every push;
+without a slack, a block resting on the in-bounds edge would cut every push at its first step
+and freeze the search (a numerical detail the thesis leaves open, 3.6.1)."""
+
+
+def valid_prefix(result: PushResult, in_bounds: np.ndarray, slack: float | None = None
+                 ) -> PushResult:
+    """The recorded states of `result` before the first one that moves an object's centre
+    into the virtual out-of-bounds band outside `in_bounds` ([[xmin, ymin], [xmax, ymax]]):
+    a push stops where it would move an object out (thesis 3.6.1). An object's excess (how far
+    its centre is outside) may not grow by more than `slack` (default BOUNDS_SLACK times the
+    area's larger side) over its excess at the start, so an object already outside may be
+    pushed back in."""
+    in_bounds = np.asarray(in_bounds, dtype=float)
+    if slack is None:
+        slack = BOUNDS_SLACK * float(np.max(in_bounds[1] - in_bounds[0]))
     xy = result.states[..., :2]
-    ok = np.all((xy >= in_bounds[0]) & (xy <= in_bounds[1]), axis=(1, 2))
+    excess = np.maximum(np.maximum(in_bounds[0] - xy, xy - in_bounds[1]), 0.0).max(axis=-1)
+    ok = np.all(excess <= excess[0] + slack, axis=1)
     ok[0] = True
     end = len(ok) if ok.all() else int(np.argmin(ok))
     return PushResult(result.travels[:end], result.states[:end])

@@ -78,6 +78,39 @@ def test_push_stops_before_a_block_leaves_the_in_bounds_area():
     assert len(cut.states) == 2
 
 
+def test_a_block_resting_on_the_edge_does_not_cut_every_push():
+    # Block 1 sits a hair outside the edge (numerical jitter when contacts are rebuilt) and
+    # jitters a little further out while block 0 is pushed: the push goes on in full.
+    states = np.zeros((4, 2, 3))
+    states[:, 0, 0] = [0.0, 1.0, 2.0, 3.0]
+    states[:, 1, 0] = [18.000002, 18.004, 18.006, 18.006]
+    assert len(valid_prefix(PushResult(np.arange(4.0), states), BOUNDS).states) == 4
+    # ... but a push that moves it clearly further out stops there.
+    states[2:, 1, 0] = 18.5
+    assert len(valid_prefix(PushResult(np.arange(4.0), states), BOUNDS).states) == 2
+
+
+def test_a_block_outside_may_be_pushed_back_in():
+    states = np.zeros((4, 1, 3))
+    states[:, 0, 0] = [18.6, 18.4, 18.1, 17.8]
+    assert len(valid_prefix(PushResult(np.arange(4.0), states), BOUNDS).states) == 4
+
+
+def test_push_next_to_a_block_on_the_in_bounds_edge_is_not_cut():
+    # Three touching blocks in a row, the first centred on the in-bounds edge. Sliding the
+    # third one down nudges the first ~0.015 further out (contacts pushed apart); the push
+    # must still run to the goal rather than be cut at its first step.
+    sim = Box2DPushSim(np.full((3, 2), 4.0), (0.5, 3.0))
+    poses = np.array([[-17.9999, 0.0, 0.0], [-13.9999, 0.0, 0.0], [-9.9999, 0.0, 0.0]])
+    term = Term("euclidean", np.array([2]), np.array([[-10.0, -5.0, 0.0]]),
+                np.array([1.0, 1.0, 0.0]), 0.1)
+    objective = Objective((term,), np.full(3, 4))
+    action = Action(np.array([-10.0, 2.3]), np.array([0.0, -1.0]), 8.0, True, 2)
+    step = rollout(sim, objective, poses, action, BOUNDS)
+    assert step is not None and abs(step.state[2, 1] + 5.0) < 0.1
+    assert -18.0 - 1e-3 * 36 < step.state[0, 0] < -18.0
+
+
 def test_annealing_schedule():
     assert math.isclose(search.annealing_epsilon(1, 1.7), 1 / (1 + math.exp(1 / 1.7)))
     eps = [search.annealing_epsilon(i, 1.7) for i in range(1, 12)]
