@@ -224,7 +224,8 @@ class PushRearrangementController(LeafSystem):
         e = self._execution
         wall = time.perf_counter()
         step = next_step(self._instance, poses, e.method or None, seed=[e.seed, s.planned],
-                         time_limit=e.replan_time_limit, sim=self._sim)
+                         time_limit=e.replan_time_limit, sim=self._sim,
+                         min_distance=e.min_push / self._unit)
         seconds = time.perf_counter() - wall
         if step is None:
             failed = s.failed_plans + 1

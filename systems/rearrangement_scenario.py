@@ -51,6 +51,9 @@ class PushExecution:
     method: str = ""
     # ILS only: seconds of planning before each push (its first action is executed).
     replan_time_limit: float = 2.0
+    # egreedy: pushes the planner steers to less than this distance are not executed (they
+    # move a block less than the pose source's noise), m.
+    min_push: float = 0.002
     # Seed of the planner; push k plans with seed (seed, k).
     seed: int = 0
     # Speed of the fence during a push, m/s.

@@ -244,3 +244,10 @@ def test_closed_loop_benchmark_rows_and_merge(tmp_path, monkeypatch):
     merged = bench.merge([row])["rows"]
     assert [r["problem"] for r in merged] == ["sorting-32", "word-icra"]
     assert merged[0]["trials"] == 2 and merged[1]["trials"] == 3
+
+
+def test_next_step_skips_pushes_shorter_than_min_distance():
+    instance = make_instance(load_problem(DATA / "push_one_block.yaml"))
+    for seed in range(10):
+        step = next_step(instance, instance.initial, "egreedy", seed=seed, min_distance=0.02)
+        assert step is None or step.action.distance >= 0.02

@@ -40,12 +40,15 @@ def plan(instance: Instance, method: str | None = None, seed: int = 0,
 
 def next_step(instance: Instance, poses: np.ndarray, method: str | None = None,
               seed: int | Sequence[int] = 0, time_limit: float = 1.0,
-              sim: PushSimulator | None = None, attempts: int = 50) -> Step | None:
+              sim: PushSimulator | None = None, attempts: int = 50,
+              min_distance: float = 0.0) -> Step | None:
     """The one action that closed-loop execution runs next from measured `poses` (thesis 3.6.4:
     "executes just one action from a policy, then [...] updates the estimated task state, and
     replans"), with its predicted outcome. "egreedy": one action of pi_epsilon (up to
     `attempts` samples until one changes the state); "ils": the first action of an ILS plan of
-    `time_limit` seconds. None when no action helps (or the state is already at the goal)."""
+    `time_limit` seconds. Egreedy skips actions whose push, as steered, is shorter than
+    `min_distance` (a push below the execution's accuracy changes nothing real). None when no
+    action helps (or the state is already at the goal)."""
     method = method or instance.params.method
     sim = sim or make_simulator(instance)
     rng = np.random.default_rng(seed)
@@ -61,6 +64,6 @@ def next_step(instance: Instance, poses: np.ndarray, method: str | None = None,
     epsilon = 1.0 - instance.params.greedy_probability
     for _ in range(attempts if not evaluation.success else 0):
         step = policy_step(ctx, poses, evaluation, epsilon, ctx.scene)
-        if step is not None:
+        if step is not None and step.action.distance >= min_distance:
             return step
     return None
