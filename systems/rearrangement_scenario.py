@@ -170,6 +170,10 @@ def _check(scenario: RearrangementScenario, path: Path) -> None:
                 "execution.control_period": e.control_period,
                 "execution.top_contact_threshold": e.top_contact_threshold,
                 "simulation_duration": scenario.simulation_duration}
+    if isinstance(scenario.pusher_driver, SimGantryDriver):
+        d = scenario.pusher_driver
+        positive.update({f"pusher_driver.{f.name}": getattr(d, f.name)
+                         for f in dc.fields(d) if f.type is float})
     for field, value in positive.items():
         if not value > 0:
             raise ScenarioError(f"{path}: {field}: expected a positive number, got {value}")

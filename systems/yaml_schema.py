@@ -100,6 +100,8 @@ def _parses_as(text: str, kind: type) -> bool:
     YAML 1.1 would call a string)."""
     if kind is bool:
         return text.lower() in ("true", "false", "yes", "no", "on", "off")
+    if kind is float and text.lower() in (".inf", "+.inf", "-.inf", ".nan"):
+        return True  # YAML's infinities and NaN (yaml_dump_typed writes .inf)
     try:
         kind(text)
     except ValueError:

@@ -95,6 +95,9 @@ def test_shipped_closed_loop_scenarios_load():
     ("problem: sorting-32\nexecution:\n  method: greedy\n", "execution.method"),
     ("problem: sorting-32\nexecution:\n  push_speed: 0\n", "execution.push_speed"),
     ("problem: sorting-32\nexecution:\n  push_sped: 0.1\n", "push_sped"),
+    ("problem: sorting-32\npusher_driver: {force_limit: -1}\n", "pusher_driver.force_limit"),
+    ("problem: sorting-32\npusher_driver: !SimGantryDriver {fence_mass: 0}\n",
+     "pusher_driver.fence_mass"),
 ])
 def test_bad_rearrangement_scenarios_are_rejected(tmp_path, text, message):
     path = tmp_path / "bad.yaml"
@@ -194,6 +197,8 @@ def test_closed_loop_run_reaches_the_goal_in_drake(closed_loop_run):
     assert json.loads((folder / "metrics.json").read_text()) == metrics
     rows = (folder / "pushes.csv").read_text().splitlines()
     assert len(rows) == 1 + metrics["planned_pushes"]
+    again = load_rearrangement_scenario(folder / "scenario.yaml")  # the run can be redone
+    assert again.problem == load_rearrangement_scenario(RUN_SCENARIO).problem
 
 
 def test_closed_loop_replay_shows_the_block_moving(closed_loop_run):
