@@ -26,6 +26,9 @@ class RearrangementDiagram:
     instance: Instance
     # Where the fence starts: (x, y, z, yaw), above the workspace's lower-left corner.
     initial_position: np.ndarray
+    # Simulated times at which a failed contact solve was recovered from (see
+    # systems/rearrangement_run.py).
+    recoveries: list[float] = dc.field(default_factory=list)
 
     def initialize(self, root: Context) -> None:
         """Puts the blocks at the instance's initial poses and the gantry at its start."""

@@ -42,6 +42,8 @@ log = logging.getLogger(__name__)
 CHUNK = 0.5
 # After the controller is done, the simulation runs this much longer (s).
 SETTLE_TIME = 0.3
+# Failed contact solves the run recovers from (see `_recover`) before it gives up.
+MAX_RECOVERIES = 20
 
 
 def run_rearrangement(scenario: RearrangementScenario, output_root: Path | str = "runs",
@@ -117,10 +119,18 @@ def _advance(simulator: Simulator, built: RearrangementDiagram, duration: float,
     bar = tqdm(total=duration, disable=not progress, leave=False,
                bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} simulated s {postfix}")
     t = root.get_time()
+    recoveries = 0
     try:
         while t < duration - 1e-9:
             t = min(duration, t + CHUNK)
-            simulator.AdvanceTo(t)
+            try:
+                simulator.AdvanceTo(t)
+            except RuntimeError as e:
+                if "SAP" not in str(e) or recoveries >= MAX_RECOVERIES:
+                    raise
+                recoveries += 1
+                _recover(built, simulator, recoveries)
+                continue
             state = built.controller.state(controller_context)
             bar.update(t - bar.n)
             bar.set_postfix_str(f"{state.pushes} pushes")
@@ -129,12 +139,27 @@ def _advance(simulator: Simulator, built: RearrangementDiagram, duration: float,
                 simulator.AdvanceTo(min(duration, t + SETTLE_TIME))
                 break
     except RuntimeError as e:
-        reason = f"simulation failed at t = {root.get_time():.2f} s: {str(e).splitlines()[0]}"
+        reason = (f"simulation failed at t = {root.get_time():.2f} s after {recoveries} "
+                  f"recoveries: {str(e).splitlines()[0]}")
         log.error("%s; writing the run up to there", reason)
         return reason
     finally:
         bar.close()
     return ""
+
+
+def _recover(built: RearrangementDiagram, simulator: Simulator, count: int) -> None:
+    """The documented fallback for a failed SAP solve: every body is put at rest where it
+    is (the blocks are quasi-static: their table damping stops them within a time step
+    anyway) and the simulation goes on from the last step that converged."""
+    root = simulator.get_mutable_context()
+    plant = built.station.plant
+    context = plant.GetMyMutableContextFromRoot(root)
+    plant.SetVelocities(context, np.zeros(plant.num_velocities()))
+    built.recoveries.append(root.get_time())
+    log.warning("t = %.2f s: the contact solver failed to converge; bodies put at rest and "
+                "the simulation resumed (recovery %d of at most %d)", root.get_time(), count,
+                MAX_RECOVERIES)
 
 
 def _write_pushes(path: Path, state: ControllerState) -> None:
@@ -176,6 +201,7 @@ def _metrics(scenario: RearrangementScenario, built: RearrangementDiagram, root,
         "planned_pushes": len(state.records),
         "given_up_pushes": sum(not r.executed for r in state.records),
         "top_contacts": state.top_contacts,
+        "solver_recoveries": [round(t, 3) for t in built.recoveries],
         "stop_reason": state.reason or "simulation_duration reached",
         "simulated_time": root.get_time(),
         "wall_time": wall,

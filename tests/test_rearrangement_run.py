@@ -223,7 +223,9 @@ def test_a_solver_failure_stops_the_run_but_keeps_its_results(tmp_path, monkeypa
     monkeypatch.setattr(run_module, "Simulator", FailingSimulator)
     scenario = load_rearrangement_scenario(RUN_SCENARIO)
     result = run_rearrangement(scenario, tmp_path, replay=False, progress=False)
-    assert result.metrics["stop_reason"].startswith("simulation failed at t = 3.00 s: The SAP")
+    assert result.metrics["stop_reason"].startswith(
+        "simulation failed at t = 3.00 s after 20 recoveries: The SAP")
+    assert len(result.metrics["solver_recoveries"]) == 20
     assert result.metrics["planned_pushes"] >= 1
     assert not result.metrics["success"]
     for name in ("metrics.json", "pushes.csv", "arrangement.png", "run.log"):
@@ -256,3 +258,23 @@ def test_next_step_skips_pushes_shorter_than_min_distance():
     for seed in range(10):
         step = next_step(instance, instance.initial, "egreedy", seed=seed, min_distance=0.02)
         assert step is None or step.action.distance >= 0.02
+
+
+def test_a_single_solver_failure_is_recovered_from(tmp_path, monkeypatch):
+    import systems.rearrangement_run as run_module
+
+    class OnceFailingSimulator(Simulator):
+        failed = False
+
+        def AdvanceTo(self, t):  # noqa: N802 - Drake's name.
+            if t > 3.0 and not self.failed:
+                self.failed = True
+                raise RuntimeError("The SAP solver failed to converge at simulation time = 3")
+            return super().AdvanceTo(t)
+
+    monkeypatch.setattr(run_module, "Simulator", OnceFailingSimulator)
+    scenario = load_rearrangement_scenario(RUN_SCENARIO)
+    result = run_rearrangement(scenario, tmp_path, replay=False, progress=False)
+    assert result.metrics["solver_recoveries"] == [3.0]
+    assert result.metrics["success"]
+    assert "put at rest" in (result.folder / "run.log").read_text()
