@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import csv
 import dataclasses as dc
-import json
 import logging
 import time
 from pathlib import Path
@@ -51,20 +50,12 @@ def run_rearrangement(scenario: RearrangementScenario, output_root: Path | str =
                       progress: bool = True) -> RunResult:
     """Builds, simulates and records `scenario`; returns the run folder and metrics."""
     folder = run_folder.make_run_folder(output_root, scenario.name or "rearrangement")
-    with run_folder.run_log(folder):
-        try:
-            (folder / "scenario.yaml").write_text(yaml_dump_typed(dc.replace(scenario,
-                                                                              base="")))
-            instance = make_instance(load_problem(scenario.problem), scenario.trial)
-            if replay and meshcat is None:
-                meshcat = _meshcat(instance, scenario.length_unit)
-            metrics = _simulate(scenario, instance, folder, meshcat if replay else None,
-                                progress)
-            (folder / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
-            log.info("wrote %s", folder)
-        except Exception:
-            log.exception("the run failed; what it wrote so far stays in %s", folder)
-            raise
+    instance = make_instance(load_problem(scenario.problem), scenario.trial)
+    if replay and meshcat is None:
+        meshcat = _meshcat(instance, scenario.length_unit)
+    metrics = run_folder.record_run(
+        folder, yaml_dump_typed(dc.replace(scenario, base="")),
+        lambda: _simulate(scenario, instance, folder, meshcat if replay else None, progress))
     return RunResult(folder, metrics)
 
 

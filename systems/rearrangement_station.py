@@ -35,9 +35,8 @@ from pydrake.multibody.tree import (
     SpatialInertia,
 )
 from pydrake.systems.framework import Context, Diagram, DiagramBuilder
-from pydrake.visualization import ApplyVisualizationConfig
 
-from hardware.pose_source import SimOptiTrack, SimulatedOptiTrack, apply_pose_source_config
+from hardware.pose_source import SimOptiTrack, SimulatedOptiTrack
 from hardware.pusher_driver import (
     GANTRY_JOINTS,
     PUSHER_PORT_PREFIX,
@@ -49,6 +48,7 @@ from hardware.pusher_driver import (
 from planning.rearrangement.instance import Instance
 from systems.errors import ScenarioError
 from systems.rearrangement_scenario import BlockPhysics, RearrangementScenario
+from systems.station import add_observers
 
 TABLE_COLOR = (0.85, 0.85, 0.8, 1.0)
 FENCE_COLOR = (0.2, 0.2, 0.2, 1.0)
@@ -206,14 +206,8 @@ def build_rearrangement_station(scenario: RearrangementScenario, instance: Insta
                             f"({blocks[0]} ... {blocks[-1]}); leave it empty")
     source_config = dc.replace(scenario.pose_source, bodies=list(blocks)) \
         if isinstance(scenario.pose_source, SimOptiTrack) else scenario.pose_source
-    pose_source = apply_pose_source_config(source_config, builder, plant)
-    for name in blocks:
-        port = f"{name}.pose_measured"
-        builder.ExportOutput(pose_source.GetOutputPort(port), port)
-    builder.ExportOutput(plant.get_body_poses_output_port(), "body_poses")
-    builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")
-    if meshcat is not None:
-        ApplyVisualizationConfig(scenario.visualization, builder, meshcat=meshcat)
+    pose_source = add_observers(builder, plant, scene_graph, source_config,
+                                scenario.visualization, meshcat)
     diagram = builder.Build()
     diagram.set_name("rearrangement_station")
     return RearrangementStation(diagram, plant, scene_graph, pose_source, blocks, height,

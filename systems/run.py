@@ -13,7 +13,6 @@
 from __future__ import annotations
 
 import dataclasses as dc
-import json
 import logging
 import math
 import time
@@ -75,18 +74,12 @@ def run_scenario(
     `contact_models`: precomputed planner models of a planned pull (see
     `systems.pulling_diagram.planned_pull_models`)."""
     folder = run_folder.make_run_folder(output_root, scenario.name or "scenario")
-    with run_folder.run_log(folder):
-        try:
-            (folder / "scenario.yaml").write_text(dump_scenario(scenario))
-            if replay and meshcat is None:
-                meshcat = local_meshcat()
-            metrics = _simulate(scenario, folder, meshcat if replay else None, progress,
-                                contact_models)
-            (folder / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
-            log.info("wrote %s", folder)
-        except Exception:
-            log.exception("the run failed; what it wrote so far stays in %s", folder)
-            raise
+    if replay and meshcat is None:
+        meshcat = local_meshcat()
+    metrics = run_folder.record_run(
+        folder, dump_scenario(scenario),
+        lambda: _simulate(scenario, folder, meshcat if replay else None, progress,
+                          contact_models))
     return RunResult(folder, metrics)
 
 

@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import contextlib
+import json
 import logging
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from datetime import datetime
 from pathlib import Path
 
@@ -40,6 +41,23 @@ def run_log(folder: Path) -> Iterator[None]:
         root.removeHandler(handler)
         root.setLevel(root_level)
         handler.close()
+
+
+def record_run(folder: Path, scenario_yaml: str, simulate: Callable[[], dict]) -> dict:
+    """Writes `folder/scenario.yaml`, runs `simulate` (which writes the rest and returns the
+    metrics) and writes `folder/metrics.json`, all logged to `folder/run.log`; on an
+    exception the log says so and what was written stays."""
+    log = logging.getLogger(__name__)
+    with run_log(folder):
+        try:
+            (folder / "scenario.yaml").write_text(scenario_yaml)
+            metrics = simulate()
+            (folder / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+            log.info("wrote %s", folder)
+        except Exception:
+            log.exception("the run failed; what it wrote so far stays in %s", folder)
+            raise
+    return metrics
 
 
 def local_meshcat(camera: tuple[float, float, float], target: tuple[float, float, float]

@@ -16,10 +16,10 @@ from pydrake.multibody.parsing import ModelDirectives, Parser, ProcessModelDirec
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.visualization import ApplyVisualizationConfig
+from pydrake.visualization import ApplyVisualizationConfig, VisualizationConfig
 
 from hardware.arm_driver import ARM_PORT_PREFIX, apply_arm_driver_config, prepare_sim_arm
-from hardware.pose_source import SimulatedOptiTrack, apply_pose_source_config
+from hardware.pose_source import PoseSourceConfig, SimulatedOptiTrack, apply_pose_source_config
 from systems.models import configure_parser
 from systems.scenario import Scenario, ScenarioError
 from systems.support import add_support_pads
@@ -65,6 +65,22 @@ def build_world(
     return plant, scene_graph, arm
 
 
+def add_observers(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph: SceneGraph,
+                  pose_source: PoseSourceConfig, visualization: VisualizationConfig,
+                  meshcat: Meshcat | None) -> SimulatedOptiTrack:
+    """Adds the pose source (exporting its `<body>.pose_measured` ports), exports
+    `body_poses` and `query_object`, and draws the scene in `meshcat` if given."""
+    source = apply_pose_source_config(pose_source, builder, plant)
+    for name in pose_source.bodies:
+        port = f"{name}.pose_measured"
+        builder.ExportOutput(source.GetOutputPort(port), port)
+    builder.ExportOutput(plant.get_body_poses_output_port(), "body_poses")
+    builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")
+    if meshcat is not None:
+        ApplyVisualizationConfig(visualization, builder, meshcat=meshcat)
+    return source
+
+
 def build_station(scenario: Scenario, meshcat: Meshcat | None = None) -> Station:
     """Builds the station Diagram of `scenario`; draws it in `meshcat` if given."""
     builder = DiagramBuilder()
@@ -76,14 +92,8 @@ def build_station(scenario: Scenario, meshcat: Meshcat | None = None) -> Station
     builder.ExportInput(arm_ports.position, f"{ARM_PORT_PREFIX}.position")
     builder.ExportOutput(arm_ports.position_measured, f"{ARM_PORT_PREFIX}.position_measured")
     builder.ExportOutput(arm_ports.state_estimated, f"{ARM_PORT_PREFIX}.state_estimated")
-    pose_source = apply_pose_source_config(scenario.pose_source, builder, plant)
-    for name in scenario.pose_source.bodies:
-        port = f"{name}.pose_measured"
-        builder.ExportOutput(pose_source.GetOutputPort(port), port)
-    builder.ExportOutput(plant.get_body_poses_output_port(), "body_poses")
-    builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")
-    if meshcat is not None:
-        ApplyVisualizationConfig(scenario.visualization, builder, meshcat=meshcat)
+    pose_source = add_observers(builder, plant, scene_graph, scenario.pose_source,
+                                scenario.visualization, meshcat)
     diagram = builder.Build()
     diagram.set_name("station")
     return Station(
