@@ -53,7 +53,7 @@ def plot_cost(times: np.ndarray, measured: np.ndarray, predicted: np.ndarray,
     ax.plot(times, predicted, "x", ms=4, alpha=0.6, label="predicted by the planner, after it")
     ax.set_xlabel("simulated time (s)")
     ax.set_ylabel("cost-to-goal")
-    ax.set_yscale("symlog", linthresh=1e-3)
+    ax.set_ylim(bottom=0.0)
     ax.legend()
     ax.grid(alpha=0.3)
     fig.tight_layout()
