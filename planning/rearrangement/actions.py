@@ -24,6 +24,7 @@ MAX_BACKOFF = 3.0
 another object blocks the pose next to the target, the pusher starts right behind it (and pushes
 it on), and the sample is rejected if that is farther than this."""
 TRIES = 20
+"""Samples tried before giving up on one action."""
 OFFSET_SPREAD = 0.5
 """The pusher's sideways offset from the target's centre is sampled uniformly within this
 fraction of the largest offset at which its sweep still meets the target. The thesis only asks
@@ -32,7 +33,6 @@ keeps the fence across the block's centre line, so pushes mostly translate (and 
 squares the block up) instead of spinning it, while still turning it a little. Measured on
 Character states where one block was stuck a few tenths short of its cell beside a neighbour,
 ILS escaped in 12 of 12 runs of 6 s with it against 6 of 12 with the full range."""
-"""Samples tried before giving up on one action."""
 
 
 @dc.dataclass(frozen=True)

@@ -43,6 +43,19 @@ class SearchContext:
         i = self.instance
         return Scene(i.sizes, i.pusher_size, i.bounds, i.params.velocity_set)
 
+    @property
+    def centre_bounds(self) -> np.ndarray:
+        """[[xmin, ymin], [xmax, ymax]] that the objects' centres must stay in during a push:
+        the in-bounds area less half the largest object side, so that the objects' bodies stay
+        in the in-bounds area (whose size the thesis' packing factors refer to, 3.6.1) and the
+        virtual out-of-bounds band is left to the pusher, which can then always get behind an
+        object at the edge or in a corner ("to give the robot enough space to push blocks out
+        from edges and corners"). With the centres allowed up to the edge itself, a block in a
+        corner could not be pushed out at all (its far side on the workspace's edge) and froze
+        Sorting-24 trials."""
+        half = float(np.max(self.instance.sizes)) / 2.0
+        return self.instance.in_bounds + np.array([[half, half], [-half, -half]])
+
     def out_of_time(self) -> bool:
         """Whether the deadline has passed."""
         return self.clock() >= self.deadline
@@ -95,7 +108,7 @@ def policy_step(ctx: SearchContext, poses: np.ndarray, evaluation: Evaluation, e
                            ctx.rng)
     if action is None:
         return None
-    return rollout(ctx.sim, ctx.instance.objective, poses, action, ctx.instance.in_bounds)
+    return rollout(ctx.sim, ctx.instance.objective, poses, action, ctx.centre_bounds)
 
 
 def local_search(ctx: SearchContext, poses: np.ndarray, evaluation: Evaluation

@@ -157,3 +157,40 @@ def test_egreedy_on_a_shipped_problem():
     result = plan(instance, "egreedy", seed=0, time_limit=20)
     assert result.success
     assert result.seconds < 20
+
+
+CORNER = """
+name: corner
+workspace: {size: [40, 40], margin: 2}
+objects:
+  - {name: block, count: 2, poses: [[-15.9, -15.9, 0], [10, 10, 0]]}
+goals:
+  - kind: euclidean
+    object_class: block
+    goals: [[-9, 9, 0], [10, 10, 0]]
+    weights: [1, 1, 0]
+    tolerance: 1
+planner: {time_limit: 20}
+"""
+
+
+def test_objects_stay_inside_the_in_bounds_area_and_can_leave_a_corner(tmp_path: Path):
+    path = tmp_path / "corner.yaml"
+    path.write_text(CORNER)
+    instance = make_instance(load_problem(path))
+    ctx = search.SearchContext(instance, Box2DPushSim(instance.sizes, (0.5, 3.0)),
+                               np.random.default_rng(0), math.inf)
+    # Centres 2 (half a block) inside the 36 x 36 in-bounds area: bodies stay inside it.
+    assert np.allclose(ctx.centre_bounds, [[-16.0, -16.0], [16.0, 16.0]])
+    evaluation = instance.objective.evaluate(instance.initial)
+    steps = [search.policy_step(ctx, instance.initial, evaluation, 0.0, ctx.scene)
+             for _ in range(30)]
+    moved = [s for s in steps if s is not None]
+    # The pusher fits into the band behind the block in the corner and pushes it out ...
+    assert moved and min(s.evaluation.cost for s in moved) < evaluation.cost - 1.0
+    # ... and random pushes toward the edge stop with the block's body still inside.
+    for _ in range(30):
+        s = search.policy_step(ctx, instance.initial, evaluation, 1.0, ctx.scene)
+        if s is not None:
+            assert np.all(s.state[:, :2] >= ctx.centre_bounds[0] - 0.04)
+            assert np.all(s.state[:, :2] <= ctx.centre_bounds[1] + 0.04)
