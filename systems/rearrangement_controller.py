@@ -136,6 +136,7 @@ class ControllerState:
     planned: int = 0  # plans made so far (push k plans with seed (seed, k))
     failed_plans: int = 0  # consecutive plans that found no useful push
     top_contacts: int = 0
+    stale_plans: int = 0  # plans made from poses captured before the last push ended
     records: tuple[PushRecord, ...] = ()
     reason: str = ""  # why the run is done
 
@@ -196,22 +197,33 @@ class PushRearrangementController(LeafSystem):
         if new is not s:
             state.get_mutable_abstract_state(self._state).set_value(new)
 
-    def measured_poses(self, context: Context) -> np.ndarray | None:
-        """(n, 3) measured block poses in problem units; None until every block has been
-        seen once."""
+    def measured_poses(self, context: Context, since: float = -math.inf
+                       ) -> np.ndarray | None:
+        """(n, 3) measured block poses in problem units; None until every block has a
+        measurement captured at `since` or later."""
         measurements = [port.Eval(context) for port in self._pose_ports]
-        if not all(m.valid for m in measurements):
+        if not all(m.valid and m.stamp >= since for m in measurements):
             return None
         poses = np.array([planar_pose(m.pose) for m in measurements])
         poses[:, :2] /= self._unit
         return poses
 
     def _wait(self, context: Context, s: ControllerState, t: float) -> ControllerState:
-        if t < s.motion.end_time + self._execution.settle_time - 1e-9:
+        e = self._execution
+        settled = s.motion.end_time + e.settle_time
+        if t < settled - 1e-9:
             return s
-        poses = self.measured_poses(context)
+        # Poses captured after the fence stopped; if packets are lost for longer than
+        # `max_pose_age`, the last poses received are used (and the plan counted as stale).
+        poses = self.measured_poses(context, since=s.motion.end_time)
+        stale = poses is None and t >= settled + e.max_pose_age
+        if stale:
+            poses = self.measured_poses(context)
         if poses is None:
             return s
+        if stale:
+            log.warning("t = %.2f: planning from poses older than the last push", t)
+            s = dc.replace(s, stale_plans=s.stale_plans + 1)
         evaluation = self._instance.objective.evaluate(poses)
         if evaluation.success:
             return dc.replace(s, phase="done", reason="goal reached (measured)")

@@ -80,6 +80,9 @@ class PushExecution:
     max_retries: int = 3
     # Wait after each push before poses are read again, s.
     settle_time: float = 0.2
+    # How long after the settle time the controller waits for a pose of every block
+    # captured after the push (lost packets) before it plans from the last poses it has, s.
+    max_pose_age: float = 1.0
     # The run stops after this many pushes.
     max_pushes: int = 1000
     # Consecutive plans that find no useful push before the controller gives up.

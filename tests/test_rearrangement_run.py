@@ -278,3 +278,15 @@ def test_a_single_solver_failure_is_recovered_from(tmp_path, monkeypatch):
     assert result.metrics["solver_recoveries"] == [3.0]
     assert result.metrics["success"]
     assert "put at rest" in (result.folder / "run.log").read_text()
+
+
+def test_lost_pose_packets_delay_planning_until_fresh_poses_arrive(tmp_path):
+    """With most packets lost, the controller waits for poses captured after each push (or
+    plans from the last ones after `max_pose_age`, counted), and still reaches the goal."""
+    scenario = load_rearrangement_scenario(RUN_SCENARIO)
+    scenario.pose_source.dropout_probability = 0.97
+    scenario.execution.max_pose_age = 0.3
+    lossy = run_rearrangement(scenario, tmp_path, replay=False, progress=False).metrics
+    assert lossy["pose_source"]["dropped"] > 0.9 * lossy["pose_source"]["packets"]
+    assert lossy["stale_plans"] >= 1
+    assert lossy["success"]
