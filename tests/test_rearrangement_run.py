@@ -79,11 +79,12 @@ def test_next_step_ils_returns_the_first_action_of_an_improving_plan():
 
 
 def test_shipped_closed_loop_scenarios_load():
-    for name in ("sorting-32", "word-icra"):
+    for name in ("sorting-32", "word-icra", "word-icra-ils"):
         path = SCENARIOS_DIR / f"{name}.yaml"
         assert has_field(path, "problem")
         scenario = load_rearrangement_scenario(path)
-        assert Path(scenario.problem).name == f"{name}.yaml"
+        assert Path(scenario.problem).name == f"{name.removesuffix('-ils')}.yaml"
+        assert scenario.execution.method == ("ils" if name.endswith("ils") else "egreedy")
         assert scenario.plant_config.time_step == 0.02
         assert scenario.simulation_duration == 1800
     assert not has_field(SCENARIOS_DIR / "default.yaml", "problem")

@@ -1,0 +1,8 @@
+# Word-IcRa closed loop with ILS instead of the thesis' epsilon-greedy policy: before each
+# push, half a second of Iterated Local Search from the measured poses, and its first
+# action is executed (replanning hides the divergence that made the thesis run
+# epsilon-greedy on hardware, section 3.6.4). Everything else as word-icra.yaml.
+base: word-icra.yaml
+execution:
+  method: ils
+  replan_time_limit: 0.5
