@@ -147,6 +147,7 @@ def _recover(built: RearrangementDiagram, simulator: Simulator, count: int) -> N
     plant = built.station.plant
     context = plant.GetMyMutableContextFromRoot(root)
     plant.SetVelocities(context, np.zeros(plant.num_velocities()))
+    simulator.Initialize()  # the failed step leaves the context's time unlike the simulator's
     built.recoveries.append(root.get_time())
     log.warning("t = %.2f s: the contact solver failed to converge; bodies put at rest and "
                 "the simulation resumed (recovery %d of at most %d)", root.get_time(), count,

@@ -270,13 +270,16 @@ def test_a_single_solver_failure_is_recovered_from(tmp_path, monkeypatch):
         def AdvanceTo(self, t):  # noqa: N802 - Drake's name.
             if t > 3.0 and not self.failed:
                 self.failed = True
+                # As a real failed step does, leave the context's time changed.
+                context = self.get_mutable_context()
+                context.SetTime(context.get_time() + 0.01)
                 raise RuntimeError("The SAP solver failed to converge at simulation time = 3")
             return super().AdvanceTo(t)
 
     monkeypatch.setattr(run_module, "Simulator", OnceFailingSimulator)
     scenario = load_rearrangement_scenario(RUN_SCENARIO)
     result = run_rearrangement(scenario, tmp_path, replay=False, progress=False)
-    assert result.metrics["solver_recoveries"] == [3.0]
+    assert result.metrics["solver_recoveries"] == [pytest.approx(3.01)]
     assert result.metrics["success"]
     assert "put at rest" in (result.folder / "run.log").read_text()
 
