@@ -151,7 +151,7 @@ class PushRearrangementController(LeafSystem):
 
     def __init__(self, instance: Instance, execution: PushExecution, blocks: list[str],
                  block_height: float, fence_height: float, length_unit: float,
-                 initial_position: np.ndarray):
+                 start_xy: np.ndarray):
         super().__init__()
         margin = execution.band_margin / length_unit
         shrunk = instance.in_bounds + np.array([[margin, margin], [-margin, -margin]])
@@ -174,7 +174,9 @@ class PushRearrangementController(LeafSystem):
                                           AbstractValue.Make(PoseMeasurement()))
             for name in blocks]
         self._deflection = self.DeclareVectorInputPort("pusher.deflection", 1)
-        start = ControllerState(motion=hold(np.asarray(initial_position, float), 0.0))
+        # Where the fence starts: at travel height above `start_xy` (metres), heading +x.
+        self.initial_position = np.array([*start_xy, self._z_travel, 0.0])
+        start = ControllerState(motion=hold(self.initial_position, 0.0))
         self._state = self.DeclareAbstractState(AbstractValue.Make(start))
         self.DeclareVectorOutputPort("pusher.position", 4, self._output,
                                      prerequisites_of_calc={self.all_state_ticket(),
@@ -299,9 +301,8 @@ class PushRearrangementController(LeafSystem):
         """Thesis 3.6.3: "On top-contact, the pusher was repositioned 3 mm behind and the
         action retried"; after `max_retries` the push is given up and the controller
         replans."""
-        e, q = self._execution, s.motion.at(t)
-        lifted = extend(hold(q, t), [np.array([q[0], q[1], self._z_travel, q[3]])],
-                        self._speeds)
+        e = self._execution
+        lifted = self._lift(s.motion.at(t), t)
         contacts = s.top_contacts + 1
         if s.retries >= e.max_retries:
             log.info("t = %.2f: push on block %d given up after %d top contacts", t,
@@ -317,8 +318,11 @@ class PushRearrangementController(LeafSystem):
     def _pushing(self, context: Context, s: ControllerState, t: float) -> ControllerState:
         if t < s.motion.end_time:
             return s
-        q = s.motion.end
-        lifted = extend(hold(q, t), [np.array([q[0], q[1], self._z_travel, q[3]])],
-                        self._speeds)
         records = (*s.records[:-1], dc.replace(s.records[-1], executed=True))
-        return dc.replace(s, phase="wait", motion=lifted, push=None, records=records)
+        return dc.replace(s, phase="wait", motion=self._lift(s.motion.end, t), push=None,
+                          records=records)
+
+    def _lift(self, q: np.ndarray, t: float) -> Motion:
+        """Straight up from `q` at time `t` to the travel height."""
+        return extend(hold(q, t), [np.array([q[0], q[1], self._z_travel, q[3]])],
+                      self._speeds)

@@ -5,11 +5,10 @@ from __future__ import annotations
 
 import dataclasses as dc
 
-import numpy as np
 from pydrake.geometry import Meshcat
 from pydrake.systems.framework import Context, Diagram, DiagramBuilder
 
-from hardware.pusher_driver import GANTRY_JOINTS, PUSHER_PORT_PREFIX
+from hardware.pusher_driver import PUSHER_PORT_PREFIX
 from planning.rearrangement.instance import Instance
 from systems.rearrangement_controller import PushRearrangementController
 from systems.rearrangement_scenario import RearrangementScenario
@@ -24,25 +23,15 @@ class RearrangementDiagram:
     station: RearrangementStation
     controller: PushRearrangementController
     instance: Instance
-    # Where the fence starts: (x, y, z, yaw), above the workspace's lower-left corner.
-    initial_position: np.ndarray
-    # Simulated times at which a failed contact solve was recovered from (see
-    # systems/rearrangement_run.py).
-    recoveries: list[float] = dc.field(default_factory=list)
 
     def initialize(self, root: Context) -> None:
-        """Puts the blocks at the instance's initial poses and the gantry at its start."""
+        """Puts the blocks at the instance's initial poses and the gantry where the
+        controller starts it."""
         self.station.set_block_poses(root, self.instance.initial)
-        plant = self.station.plant
-        context = plant.GetMyMutableContextFromRoot(root)
-        gantry = plant.GetModelInstanceByName("gantry")
-        for name, value in zip(GANTRY_JOINTS, self.initial_position, strict=True):
-            joint = plant.GetJointByName(name, gantry)
-            setter = joint.set_angle if name == "gantry_yaw" else joint.set_translation
-            setter(context, value)
+        q0 = self.controller.initial_position
+        self.station.set_gantry_position(root, q0)
         interpolator = self.station.diagram.GetSubsystemByName("pusher.command_interpolator")
-        interpolator.set_initial_position(interpolator.GetMyMutableContextFromRoot(root),
-                                          self.initial_position)
+        interpolator.set_initial_position(interpolator.GetMyMutableContextFromRoot(root), q0)
 
 
 def build_rearrangement_diagram(scenario: RearrangementScenario, instance: Instance,
@@ -52,12 +41,10 @@ def build_rearrangement_diagram(scenario: RearrangementScenario, instance: Insta
     built = build_rearrangement_station(scenario, instance, meshcat)
     station = builder.AddSystem(built.diagram)
     unit = scenario.length_unit
-    corner = instance.bounds[0] * unit
-    z_up = built.block_height + scenario.execution.clearance + built.fence_height / 2
-    initial = np.array([corner[0], corner[1], z_up, 0.0])
+    # The fence starts above the workspace's lower-left corner.
     controller = builder.AddNamedSystem("controller", PushRearrangementController(
         instance, scenario.execution, built.blocks, built.block_height, built.fence_height,
-        unit, initial))
+        unit, instance.bounds[0] * unit))
     for name in built.blocks:
         port = f"{name}.pose_measured"
         builder.Connect(station.GetOutputPort(port), controller.GetInputPort(port))
@@ -67,4 +54,4 @@ def build_rearrangement_diagram(scenario: RearrangementScenario, instance: Insta
                     station.GetInputPort(f"{PUSHER_PORT_PREFIX}.position"))
     diagram = builder.Build()
     diagram.set_name("rearrangement")
-    return RearrangementDiagram(diagram, built, controller, instance, initial)
+    return RearrangementDiagram(diagram, built, controller, instance)

@@ -80,7 +80,7 @@ def _simulate(scenario: RearrangementScenario, instance, folder: Path,
     log.info("running '%s' (%d blocks) for at most %.0f simulated s", scenario.name,
              instance.num_objects, scenario.simulation_duration)
     simulator.Initialize()
-    failure = _advance(simulator, built, scenario.simulation_duration, progress)
+    failure, recoveries = _advance(simulator, built, scenario.simulation_duration, progress)
     wall = time.perf_counter() - wall_start
     state = built.controller.state(built.controller.GetMyContextFromRoot(root))
     final = built.station.true_block_poses(root)
@@ -95,32 +95,34 @@ def _simulate(scenario: RearrangementScenario, instance, folder: Path,
         meshcat.PublishRecording()
         (folder / "replay.html").write_text(meshcat.StaticHtml())
     metrics = _metrics(scenario, built, root, state, final, wall)
+    metrics["solver_recoveries"] = [round(t, 3) for t in recoveries]
     if failure:
         metrics["stop_reason"] = failure
     return metrics
 
 
 def _advance(simulator: Simulator, built: RearrangementDiagram, duration: float,
-             progress: bool) -> str:
-    """Simulates until `duration`, or a little past the controller being done. If the
-    contact solver fails (SAP can, rarely, in a jam of many blocks), the run stops there and
-    the reason is returned, so that everything up to it is still written; "" otherwise."""
+             progress: bool) -> tuple[str, list[float]]:
+    """Simulates until `duration`, or a little past the controller being done. Returns why
+    the simulation failed ("" if it did not) and the times of the failed contact solves it
+    recovered from (SAP can fail, rarely, in a jam of many blocks: see `_recover`). After
+    MAX_RECOVERIES, or on any other error, the run stops there, so that everything up to it
+    is still written."""
     root = simulator.get_context()
     controller_context = built.controller.GetMyContextFromRoot(root)
     bar = tqdm(total=duration, disable=not progress, leave=False,
                bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} simulated s {postfix}")
     t = root.get_time()
-    recoveries = 0
+    recoveries: list[float] = []
     try:
         while t < duration - 1e-9:
             t = min(duration, t + CHUNK)
             try:
                 simulator.AdvanceTo(t)
             except RuntimeError as e:
-                if "SAP" not in str(e) or recoveries >= MAX_RECOVERIES:
+                if "SAP" not in str(e) or len(recoveries) >= MAX_RECOVERIES:
                     raise
-                recoveries += 1
-                _recover(built, simulator, recoveries)
+                recoveries.append(_recover(built, simulator, len(recoveries) + 1))
                 continue
             state = built.controller.state(controller_context)
             bar.update(t - bar.n)
@@ -130,28 +132,29 @@ def _advance(simulator: Simulator, built: RearrangementDiagram, duration: float,
                 simulator.AdvanceTo(min(duration, t + SETTLE_TIME))
                 break
     except RuntimeError as e:
-        reason = (f"simulation failed at t = {root.get_time():.2f} s after {recoveries} "
-                  f"recoveries: {str(e).splitlines()[0]}")
+        reason = (f"simulation failed at t = {root.get_time():.2f} s after "
+                  f"{len(recoveries)} recoveries: {str(e).splitlines()[0]}")
         log.error("%s; writing the run up to there", reason)
-        return reason
+        return reason, recoveries
     finally:
         bar.close()
-    return ""
+    return "", recoveries
 
 
-def _recover(built: RearrangementDiagram, simulator: Simulator, count: int) -> None:
+def _recover(built: RearrangementDiagram, simulator: Simulator, count: int) -> float:
     """The documented fallback for a failed SAP solve: every body is put at rest where it
     is (the blocks are quasi-static: their table damping stops them within a time step
-    anyway) and the simulation goes on from the last step that converged."""
+    anyway) and the simulation goes on from the last step that converged. Returns the
+    simulated time it goes on from."""
     root = simulator.get_mutable_context()
     plant = built.station.plant
     context = plant.GetMyMutableContextFromRoot(root)
     plant.SetVelocities(context, np.zeros(plant.num_velocities()))
     simulator.Initialize()  # the failed step leaves the context's time unlike the simulator's
-    built.recoveries.append(root.get_time())
     log.warning("t = %.2f s: the contact solver failed to converge; bodies put at rest and "
                 "the simulation resumed (recovery %d of at most %d)", root.get_time(), count,
                 MAX_RECOVERIES)
+    return root.get_time()
 
 
 def _write_pushes(path: Path, state: ControllerState) -> None:
@@ -194,7 +197,6 @@ def _metrics(scenario: RearrangementScenario, built: RearrangementDiagram, root,
         "given_up_pushes": sum(not r.executed for r in state.records),
         "top_contacts": state.top_contacts,
         "stale_plans": state.stale_plans,
-        "solver_recoveries": [round(t, 3) for t in built.recoveries],
         "stop_reason": state.reason or "simulation_duration reached",
         "simulated_time": root.get_time(),
         "wall_time": wall,

@@ -29,6 +29,7 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction, MultibodyPlant
 from pydrake.multibody.tree import (
     FixedOffsetFrame,
+    ModelInstanceIndex,
     PlanarJoint,
     PrismaticJoint,
     RevoluteJoint,
@@ -77,25 +78,36 @@ class RearrangementStation:
     fence_height: float
     # Metres per problem unit.
     length_unit: float
+    # The gantry's model instance.
+    gantry: ModelInstanceIndex
+
+    def block_joints(self) -> list[PlanarJoint]:
+        """The blocks' PlanarJoints, in the problem's object order."""
+        plant = self.plant
+        return [plant.GetJointByName(name, plant.GetModelInstanceByName(name))
+                for name in self.blocks]
 
     def set_block_poses(self, root: Context, poses: np.ndarray) -> None:
         """Puts the blocks at `poses` ((n, 3) x, y, theta in problem units), at rest."""
         context = self.plant.GetMyMutableContextFromRoot(root)
-        for name, (x, y, theta) in zip(self.blocks, poses, strict=True):
-            joint = self.plant.GetJointByName(name, self.plant.GetModelInstanceByName(name))
+        for joint, (x, y, theta) in zip(self.block_joints(), poses, strict=True):
             joint.set_pose(context, np.array([x, y]) * self.length_unit, theta)
             joint.set_translational_velocity(context, np.zeros(2))
             joint.set_angular_velocity(context, 0.0)
 
+    def set_gantry_position(self, root: Context, q: np.ndarray) -> None:
+        """Puts the gantry at q = (x, y, z, yaw), the fence's slide at rest at 0."""
+        context = self.plant.GetMyMutableContextFromRoot(root)
+        for name, value in zip(GANTRY_JOINTS, q, strict=True):
+            joint = self.plant.GetJointByName(name, self.gantry)
+            setter = joint.set_angle if name == "gantry_yaw" else joint.set_translation
+            setter(context, value)
+
     def true_block_poses(self, root: Context) -> np.ndarray:
         """(n, 3) true block poses in problem units."""
         context = self.plant.GetMyContextFromRoot(root)
-        poses = []
-        for name in self.blocks:
-            joint = self.plant.GetJointByName(name, self.plant.GetModelInstanceByName(name))
-            xy = joint.get_translation(context) / self.length_unit
-            poses.append([xy[0], xy[1], joint.get_rotation(context)])
-        return np.array(poses)
+        return np.array([[*(joint.get_translation(context) / self.length_unit),
+                          joint.get_rotation(context)] for joint in self.block_joints()])
 
 
 def _proximity(physics: BlockPhysics, compliant: bool, size: float) -> ProximityProperties:
@@ -194,7 +206,7 @@ def build_rearrangement_station(scenario: RearrangementScenario, instance: Insta
     fence_height = FENCE_HEIGHT_FRACTION * height
     add_gantry(plant, scenario.pusher_driver, instance.pusher_size * unit, fence_height,
                scenario.blocks)
-    prepare_sim_gantry(plant, scenario.pusher_driver)
+    gantry = prepare_sim_gantry(plant, scenario.pusher_driver)
     plant.Finalize()
     ports = apply_pusher_driver_config(scenario.pusher_driver, builder, plant)
     builder.ExportInput(ports.position, f"{PUSHER_PORT_PREFIX}.position")
@@ -211,4 +223,4 @@ def build_rearrangement_station(scenario: RearrangementScenario, instance: Insta
     diagram = builder.Build()
     diagram.set_name("rearrangement_station")
     return RearrangementStation(diagram, plant, scene_graph, pose_source, blocks, height,
-                                fence_height, unit)
+                                fence_height, unit, gantry)

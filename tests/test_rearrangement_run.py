@@ -126,6 +126,15 @@ def _diagram(scenario_changes: dict | None = None):
     return scenario, instance, built, simulator, root
 
 
+def _send_push(controller, context, start: np.ndarray) -> None:
+    """Makes `controller` (at time 0) execute a 30 mm push along +x from `start`, as if it
+    had planned it."""
+    push = Push(start, np.array([1.0, 0.0]), 0.03, 0, 0.0)
+    record = PushRecord(0.0, 0, tuple(start), (1.0, 0.0), 0.03, 0.0, 0.0, 0, 0, False, 0.0)
+    state = dc.replace(controller.state(context), records=(record,), planned=1)
+    context.get_mutable_abstract_state(0).set_value(controller.begin_push(state, push, 0.0))
+
+
 def test_top_contact_is_sensed_and_the_push_retried_3mm_behind():
     """The fence is sent down onto the top of the red block (at x = -0.03, side 25.4 mm):
     the slide's deflection is sensed, and the push retried 3 mm further back each time until
@@ -136,11 +145,7 @@ def test_top_contact_is_sensed_and_the_push_retried_3mm_behind():
     context = controller.GetMyMutableContextFromRoot(root)
     block = instance.initial[0]
     start = np.array([block[0] - 0.004, block[1]])  # over the block's top, near its centre
-    push = Push(start, np.array([1.0, 0.0]), 0.03, 0, 0.0)
-    record = PushRecord(0.0, 0, tuple(start), (1.0, 0.0), 0.03, 0.0, 0.0, 0, 0, False, 0.0)
-    state = controller.state(context)
-    state = controller.begin_push(dc.replace(state, records=(record,)), push, 0.0)
-    context.get_mutable_abstract_state(0).set_value(state)
+    _send_push(controller, context, start)
     simulator.AdvanceTo(12.0)
     final = controller.state(context)
     executed = final.records[0]
@@ -159,11 +164,7 @@ def test_top_contact_gives_up_after_max_retries():
     context = controller.GetMyMutableContextFromRoot(root)
     block = instance.initial[0]
     start = np.array([block[0] + 0.006, block[1]])  # far from the edge it retreats to
-    push = Push(start, np.array([1.0, 0.0]), 0.03, 0, 0.0)
-    record = PushRecord(0.0, 0, tuple(start), (1.0, 0.0), 0.03, 0.0, 0.0, 0, 0, False, 0.0)
-    state = controller.begin_push(dc.replace(controller.state(context), records=(record,),
-                                             planned=1), push, 0.0)
-    context.get_mutable_abstract_state(0).set_value(state)
+    _send_push(controller, context, start)
     # Stop right after the second top contact: the push is given up, the fence lifted.
     t = 0.0
     while controller.state(context).top_contacts < 2 and t < 10.0:

@@ -59,11 +59,13 @@ def next_step(instance: Instance, poses: np.ndarray, method: str | None = None,
         return steps[0] if steps else None
     if method != "egreedy":
         raise ValueError(f"unknown method '{method}'; expected 'ils' or 'egreedy'")
-    ctx = SearchContext(instance, sim, rng, math.inf)
     evaluation = instance.objective.evaluate(poses)
-    epsilon = 1.0 - instance.params.greedy_probability
-    for _ in range(attempts if not evaluation.success else 0):
-        step = policy_step(ctx, poses, evaluation, epsilon, ctx.scene)
+    if evaluation.success:
+        return None
+    ctx = SearchContext(instance, sim, rng, math.inf)
+    epsilon, scene = 1.0 - instance.params.greedy_probability, ctx.scene
+    for _ in range(attempts):
+        step = policy_step(ctx, poses, evaluation, epsilon, scene)
         if step is not None and step.action.distance >= min_distance:
             return step
     return None
