@@ -15,13 +15,11 @@
 from __future__ import annotations
 
 import csv
-import dataclasses as dc
 import logging
 import time
 from pathlib import Path
 
 import numpy as np
-from pydrake.common.yaml import yaml_dump_typed
 from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from tqdm import tqdm
@@ -34,6 +32,7 @@ from systems.rearrangement_diagram import RearrangementDiagram, build_rearrangem
 from systems.rearrangement_plots import plot_arrangement, plot_cost
 from systems.rearrangement_scenario import RearrangementScenario
 from systems.run import RunResult
+from systems.scenario import dump_scenario
 
 log = logging.getLogger(__name__)
 
@@ -54,7 +53,7 @@ def run_rearrangement(scenario: RearrangementScenario, output_root: Path | str =
     if replay and meshcat is None:
         meshcat = _meshcat(instance, scenario.length_unit)
     metrics = run_folder.record_run(
-        folder, yaml_dump_typed(dc.replace(scenario, base="")),
+        folder, dump_scenario(scenario),
         lambda: _simulate(scenario, instance, folder, meshcat if replay else None, progress))
     return RunResult(folder, metrics)
 

@@ -87,9 +87,9 @@ def load_scenario(path: str | Path) -> Scenario:
     return scenario
 
 
-def dump_scenario(scenario: Scenario) -> str:
-    """The fully resolved scenario as YAML (what a run folder stores): every field is
-    merged in already, so it names no base file."""
+def dump_scenario(scenario) -> str:
+    """The fully resolved scenario (a Scenario or RearrangementScenario) as YAML, what a run
+    folder stores: every field is merged in already, so it names no base file."""
     return yaml_dump_typed(dc.replace(scenario, base=""))
 
 
