@@ -17,11 +17,11 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
-from tqdm import tqdm
 
-from systems.rearrangement_run import run_rearrangement
-from systems.rearrangement_scenario import load_rearrangement_scenario
-from systems.scenario import SCENARIOS_DIR
+from systems.paths import SCENARIOS_DIR
+from systems.rearrangement.run import run_rearrangement
+from systems.rearrangement.scenario import load_rearrangement_scenario
+from systems.trials import run_trials
 
 RESULTS = Path(__file__).resolve().parent / "results"
 OUTPUT = RESULTS / "closed-loop.json"
@@ -35,12 +35,13 @@ TRIAL_FIELDS = ("success", "objects_at_goal", "fraction_at_goal", "pushes", "top
                 "planning_wall_time")
 
 
-def run_trial(name: str, trial: int, root: Path) -> dict:
+def run_trial(name: str, trial: int, root: Path, interruption=None) -> dict:
     """The metrics of trial `trial` of scenario `name`."""
     scenario = load_rearrangement_scenario(SCENARIOS_DIR / f"{name}.yaml")
     scenario.trial = trial
     scenario.execution.seed = trial
-    result = run_rearrangement(scenario, root, replay=False, progress=False)
+    result = run_rearrangement(scenario, root, replay=False, progress=False,
+                               interruption=interruption)
     return {k: result.metrics[k] for k in TRIAL_FIELDS}
 
 
@@ -88,13 +89,18 @@ def main() -> None:
     rows = []
     with tempfile.TemporaryDirectory() as runs:
         for name in args.problems:
-            trials = [run_trial(name, k, Path(runs))
-                      for k in tqdm(range(args.trials), desc=name)]
-            rows.append(summarize(name, trials))
+            done = run_trials(range(args.trials),
+                              lambda k, stop, name=name: run_trial(name, k, Path(runs), stop),
+                              desc=name)
+            if done.results:
+                rows.append(summarize(name, done.results))
+            if done.interrupted:
+                break
     RESULTS.mkdir(exist_ok=True)
     OUTPUT.write_text(json.dumps(merge(rows), indent=1) + "\n")
     print_table(rows)
     print(f"wrote {OUTPUT}")
+    done.exit_if_interrupted()
 
 
 if __name__ == "__main__":

@@ -23,7 +23,8 @@ import time
 from pathlib import Path
 
 from planning.contact_modes import ContactRows, enumerate_cs_modes, enumerate_modes
-from systems.modes_cli import SCENES_DIR, load_scene, scene_rows
+from systems.contact_modes.scene_files import SCENES_DIR, load_scene, scene_rows
+from systems.trials import run_trials
 
 RESULTS = Path(__file__).resolve().parent / "results" / "contact_modes.json"
 
@@ -125,7 +126,9 @@ def main(argv: list[str] | None = None) -> int:
                         help="seconds of repeated runs per timing (default 0.5)")
     parser.add_argument("--output", type=Path, default=RESULTS)
     args = parser.parse_args(argv)
-    results = [run_case(name, args.zonotope_cap, args.budget) for name in THESIS_MS]
+    done = run_trials(list(THESIS_MS), lambda name, stop: run_case(
+        name, args.zonotope_cap, args.budget), desc="Table 4.1", unit="case")
+    results = done.results
     print(table(results))
     for r in results:
         if "note" in r:
@@ -135,8 +138,10 @@ def main(argv: list[str] | None = None) -> int:
             "python":
             platform.python_version(), "timing": "median of warm runs", "units": "ms",
             "ratio": "thesis time / our time (> 1: faster than the thesis)"}
-    args.output.write_text(json.dumps({"meta": meta, "cases": results}, indent=2) + "\n")
+    args.output.write_text(json.dumps({"meta": meta, "cases": results,
+                                       "interrupted": done.interrupted}, indent=2) + "\n")
     print(f"wrote {args.output}")
+    done.exit_if_interrupted()
     return 0
 
 

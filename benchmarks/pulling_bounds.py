@@ -23,15 +23,15 @@ import time
 from pathlib import Path
 
 import numpy as np
-from tqdm import tqdm
 
 from planning.pulling.convergence import deviation_grid, distance_to_convergence
 from planning.pulling.discretize import discretize
-from planning.pulling.mit import contact_points, load_mit_objects
+from planning.pulling.mit_pushing_dataset import contact_points, load_mit_objects
 from planning.pulling.npods import random_npod
 from planning.pulling.peshkin import peshkin_points
 from planning.pulling.regions import Region
 from planning.pulling.sweep import bound_sweep
+from systems.trials import run_trials
 
 RESULTS = Path(__file__).resolve().parent / "results" / "pulling_bounds.json"
 BOUNDS = ("exact", "exact-50", "peshkin")
@@ -131,12 +131,12 @@ def main() -> None:
     grid = deviation_grid(201)
     deviations = grid if args.full_sweep else grid[(grid >= -1e-12) & (grid <= math.pi / 2 + 1e-12)]
     start = time.perf_counter()
-    results = []
-    cases = build_cases(args.quick, args.seed)
-    for k, (label, name, region, contact, step) in enumerate(
-        tqdm(cases, desc="Table 2.1", unit="case")
-    ):
-        results.append((label, f"{name}#{k}", case_distances(region, contact, step, deviations)))
+    cases = list(enumerate(build_cases(args.quick, args.seed)))
+    done = run_trials(cases, lambda case, stop: (
+        case[1][0], f"{case[1][1]}#{case[0]}",
+        case_distances(case[1][2], case[1][3], case[1][4], deviations)),
+        desc="Table 2.1", unit="case")
+    results = done.results
     seconds = time.perf_counter() - start
     # the thesis' MIT row: 10 objects (no butter); all 11 objects as an extra row
     rows = summarise(results, ["MIT"], keep=lambda n: not n.startswith("butter"))
@@ -151,9 +151,11 @@ def main() -> None:
     unreachable = [f"{n} ({b})" for _, n, r in results for b in BOUNDS if b not in r]
     print(f"centre of pressure unreachable by the class, left out: {unreachable}")
     report = {"rows": rows, "seconds": seconds, "extra_rows": {"MIT-11 (with butter)": extra},
-              "cases": counts, "unreachable": unreachable, "quick": args.quick}
+              "cases": counts, "unreachable": unreachable, "quick": args.quick,
+              "interrupted": done.interrupted}
     args.output.parent.mkdir(parents=True, exist_ok=True)
     args.output.write_text(json.dumps(report, indent=2) + "\n")
+    done.exit_if_interrupted()
 
 
 if __name__ == "__main__":

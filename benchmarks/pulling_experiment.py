@@ -22,12 +22,13 @@ import time
 from pathlib import Path
 
 import numpy as np
-from tqdm import tqdm
 
-from systems.pulling_diagram import planned_pull_models
-from systems.run import run_scenario
-from systems.scenario import SCENARIOS_DIR, Scenario, load_scenario, set_free_body_pose
-from systems.station import build_station
+from systems.paths import SCENARIOS_DIR
+from systems.pulling.diagram import planned_pull_models
+from systems.pulling.run import run_scenario
+from systems.pulling.scenario import PullingScenario, load_scenario, set_free_body_pose
+from systems.pulling.station import build_station
+from systems.trials import run_trials
 
 RESULTS = Path(__file__).resolve().parent / "results" / "pulling_experiment.json"
 SCENARIO = SCENARIOS_DIR / "default.yaml"
@@ -43,7 +44,8 @@ def random_pose(rng: np.random.Generator, workspace: list[float]) -> np.ndarray:
                      rng.uniform(-math.pi, math.pi)])
 
 
-def run_trial(base: Scenario, models, trial: int, seed: int, folder: Path) -> dict:
+def run_trial(base: PullingScenario, models, trial: int, seed: int, folder: Path,
+              interruption=None) -> dict:
     """One trial; returns its errors, or that it was discarded."""
     rng = np.random.default_rng([seed, trial])
     scenario = copy.deepcopy(base)
@@ -56,7 +58,7 @@ def run_trial(base: Scenario, models, trial: int, seed: int, folder: Path) -> di
     scenario.pose_source.seed = int(rng.integers(2**31))
     scenario.simulation_duration = 120.0
     metrics = run_scenario(scenario, folder, replay=False, progress=False,
-                           contact_models=models).metrics
+                           contact_models=models, interruption=interruption).metrics
     task = metrics["task"]
     row = {"trial": trial, "start": start.tolist(), "goal": goal.tolist(),
            "discarded": not task["planned"]}
@@ -98,14 +100,15 @@ def main(argv: list[str] | None = None) -> dict:
     started = time.perf_counter()
     scenario = load_scenario(SCENARIO)
     models = planned_pull_models(scenario.task, build_station(scenario))
-    rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        for trial in tqdm(range(args.trials), unit="trial"):
-            rows.append(run_trial(scenario, models, trial, args.seed, Path(tmp)))
-    result = summarise(rows, time.perf_counter() - started)
+        done = run_trials(range(args.trials), lambda trial, stop: run_trial(
+            scenario, models, trial, args.seed, Path(tmp), stop))
+    result = summarise(done.results, time.perf_counter() - started)
+    result["interrupted"] = done.interrupted
     args.output.parent.mkdir(parents=True, exist_ok=True)
     args.output.write_text(json.dumps(result, indent=2) + "\n")
     print_table(result)
+    done.exit_if_interrupted()
     return result
 
 

@@ -19,11 +19,11 @@ import time
 from pathlib import Path
 
 import numpy as np
-from tqdm import tqdm
 
 from planning.rearrangement.instance import make_instance
 from planning.rearrangement.planner import plan
-from systems.problem_loader import load_problem
+from systems.rearrangement.problem_files import load_problem
+from systems.trials import run_trials
 
 RESULTS = Path(__file__).resolve().parent / "results"
 PROBLEMS = ("singulate", "separate", "character", "sorting-24", "sorting-100")
@@ -110,18 +110,19 @@ def main(argv: list[str] | None = None) -> int:
     counts = {p: args.trials or DEFAULT_TRIALS.get(p, 5) for p in args.problems}
     outcomes: dict[str, list] = {p: [] for p in args.problems}
     start = time.perf_counter()
-    with tqdm(total=sum(counts.values()), unit="trial") as bar:
-        for name in args.problems:
-            for trial in range(counts[name]):
-                bar.set_description(trial_problem(name, trial))
-                outcomes[name].append(run_trial(name, args.method, trial))
-                bar.update()
-    rows = [summarize(p, outcomes[p]) for p in args.problems]
+    tasks = [(name, trial) for name in args.problems for trial in range(counts[name])]
+    done = run_trials(tasks, lambda task, stop: (task[0], run_trial(task[0], args.method,
+                                                                     task[1])),
+                      label=lambda task: trial_problem(*task))
+    for name, outcome in done.results:
+        outcomes[name].append(outcome)
+    rows = [summarize(p, outcomes[p]) for p in args.problems if outcomes[p]]
     RESULTS.mkdir(parents=True, exist_ok=True)
     out = RESULTS / f"rearrangement-{args.method}.json"
     out.write_text(json.dumps({"rows": merge_rows(read_rows(out), rows)}, indent=2) + "\n")
     print_table(args.method, rows)
     print(f"\nwrote {out} ({time.perf_counter() - start:.0f} s)")
+    done.exit_if_interrupted()
     return 0
 
 

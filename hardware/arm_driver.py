@@ -18,6 +18,8 @@ from pydrake.systems.primitives import (
     StateInterpolatorWithDiscreteDerivative,
 )
 
+from planning.value_checks import POSITIVE
+
 ARM_PORT_PREFIX = "abb"
 
 
@@ -38,9 +40,20 @@ class SimAbbDriver:
     # Period at which the position command is differenced into a velocity command, s.
     command_period: float = 0.005
 
+    __checks__ = {"kp": POSITIVE, "kd": POSITIVE, "command_period": POSITIVE}
+
+    def prepare(self, plant: MultibodyPlant) -> None:
+        """Before `plant.Finalize()`: PD gains on every arm actuator, gravity off on the arm."""
+        prepare_sim_arm(plant, self)
+
+    def add_to(self, builder: DiagramBuilder, plant: MultibodyPlant) -> "ArmPorts":
+        """After `plant.Finalize()`: the command interpolator and the state outputs."""
+        return _add_sim_arm(self, builder, plant)
+
 
 ArmDriverConfig = SimAbbDriver
-"""The arm-driver implementations a scenario can name (a real one joins this union)."""
+"""The arm-driver implementations a scenario can name (a real one joins this union). Each
+has `prepare(plant)` (before Finalize) and `add_to(builder, plant) -> ArmPorts`."""
 
 
 @dc.dataclass(frozen=True)
@@ -56,8 +69,11 @@ def apply_arm_driver_config(
     config: ArmDriverConfig, builder: DiagramBuilder, plant: MultibodyPlant
 ) -> ArmPorts:
     """Adds the driver named by `config` for the arm in `plant` (already finalized)."""
-    if not isinstance(config, SimAbbDriver):
-        raise TypeError(f"unknown arm driver type {type(config).__name__}")
+    return config.add_to(builder, plant)
+
+
+def _add_sim_arm(config: SimAbbDriver, builder: DiagramBuilder, plant: MultibodyPlant
+                 ) -> ArmPorts:
     arm = plant.GetModelInstanceByName(config.model_name)
     nq = plant.num_positions(arm)
     interpolator = builder.AddNamedSystem(

@@ -22,6 +22,8 @@ from pydrake.systems.framework import (
     State,
 )
 
+from planning.value_checks import NON_NEGATIVE, POSITIVE, PROBABILITY, SEED
+
 
 @dc.dataclass(frozen=True)
 class PoseMeasurement:
@@ -59,12 +61,26 @@ class SimOptiTrack:
     yaw_noise: float = 0.002
     # Probability that a packet is lost (the last received pose is then held).
     dropout_probability: float = 0.0
-    # Seed of the noise and dropout draws.
-    seed: int = 0
+    # Seed of the noise and dropout draws; unset: the scenario's `random_seed`.
+    seed: int | None = None
+
+    __checks__ = {"rate_hz": POSITIVE, "latency": NON_NEGATIVE, "position_noise": NON_NEGATIVE,
+                  "yaw_noise": NON_NEGATIVE, "dropout_probability": PROBABILITY, "seed": SEED}
+
+    def add_to(self, builder: DiagramBuilder, plant: MultibodyPlant, bodies: list[str],
+               random_seed: int) -> "SimulatedOptiTrack":
+        """Adds the simulated OptiTrack measuring `bodies` of `plant` (finalized)."""
+        config = dc.replace(self, bodies=list(bodies),
+                            seed=random_seed if self.seed is None else self.seed)
+        source = builder.AddNamedSystem("pose_source", SimulatedOptiTrack(plant, config))
+        builder.Connect(plant.get_body_poses_output_port(), source.get_input_port())
+        return source
 
 
 PoseSourceConfig = SimOptiTrack
-"""The pose-source implementations a scenario can name (a real one joins this union)."""
+"""The pose-source implementations a scenario can name (a real one joins this union). Each
+has `add_to(builder, plant, bodies, random_seed)`, returning a system with one
+`<body>.pose_measured` output per body and `packet_counts(context)`."""
 
 
 @dc.dataclass(frozen=True)
@@ -86,6 +102,8 @@ class SimulatedOptiTrack(LeafSystem):
             raise ValueError(f"pose_source.rate_hz must be positive, got {config.rate_hz}")
         if not 0.0 <= config.dropout_probability < 1.0:
             raise ValueError("pose_source.dropout_probability must be in [0, 1)")
+        if config.seed is None:
+            config = dc.replace(config, seed=0)
         self._config = config
         self._period = 1.0 / config.rate_hz
         self._latency_steps = max(0, math.ceil(config.latency / self._period - 1e-9))
@@ -148,15 +166,14 @@ class SimulatedOptiTrack(LeafSystem):
 
 
 def apply_pose_source_config(
-    config: PoseSourceConfig, builder: DiagramBuilder, plant: MultibodyPlant
+    config: PoseSourceConfig, builder: DiagramBuilder, plant: MultibodyPlant,
+    bodies: list[str] | None = None, random_seed: int = 0,
 ) -> SimulatedOptiTrack:
-    """Adds the pose source named by `config` to `builder` and connects it to `plant`.
-    The station exports its `<body>.pose_measured` ports under the same names."""
-    if not isinstance(config, SimOptiTrack):
-        raise TypeError(f"unknown pose source type {type(config).__name__}")
-    source = builder.AddNamedSystem("pose_source", SimulatedOptiTrack(plant, config))
-    builder.Connect(plant.get_body_poses_output_port(), source.get_input_port())
-    return source
+    """Adds the pose source named by `config` to `builder`, measuring `bodies` (default:
+    the config's), seeded by the config's seed or else `random_seed`. The station exports
+    its `<body>.pose_measured` ports under the same names."""
+    return config.add_to(builder, plant, config.bodies if bodies is None else bodies,
+                         random_seed)
 
 
 def planar_pose(X: RigidTransform) -> tuple[float, float, float]:

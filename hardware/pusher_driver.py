@@ -24,6 +24,8 @@ from pydrake.systems.primitives import (
     StateInterpolatorWithDiscreteDerivative,
 )
 
+from planning.value_checks import POSITIVE, POSITIVE_OR_INF
+
 PUSHER_PORT_PREFIX = "pusher"
 # Joint names of the gantry model, in the order of q, and of the fence's sensor slide.
 GANTRY_JOINTS = ("gantry_x", "gantry_y", "gantry_z", "gantry_yaw")
@@ -63,9 +65,24 @@ class SimGantryDriver:
     # Period at which the position command is differenced into a velocity command, s.
     command_period: float = 0.02
 
+    __checks__ = {"kp_linear": POSITIVE, "kd_linear": POSITIVE, "kp_yaw": POSITIVE,
+                  "kd_yaw": POSITIVE, "force_limit": POSITIVE_OR_INF,
+                  "torque_limit": POSITIVE_OR_INF, "carriage_mass": POSITIVE,
+                  "slide_stiffness": POSITIVE, "slide_damping": POSITIVE, "fence_mass": POSITIVE,
+                  "command_period": POSITIVE}
+
+    def prepare(self, plant: MultibodyPlant) -> None:
+        """Before `plant.Finalize()`: PD gains on the gantry's actuators, gravity off."""
+        prepare_sim_gantry(plant, self)
+
+    def add_to(self, builder: DiagramBuilder, plant: MultibodyPlant) -> "PusherPorts":
+        """After `plant.Finalize()`: the command interpolator and the state outputs."""
+        return _add_sim_gantry(self, builder, plant)
+
 
 PusherDriverConfig = SimGantryDriver
-"""The pusher-driver implementations a scenario can name (a real one joins this union)."""
+"""The pusher-driver implementations a scenario can name (a real one joins this union). Each
+has `prepare(plant)` (before Finalize) and `add_to(builder, plant) -> PusherPorts`."""
 
 
 @dc.dataclass(frozen=True)
@@ -94,8 +111,11 @@ def prepare_sim_gantry(plant: MultibodyPlant, config: SimGantryDriver) -> ModelI
 def apply_pusher_driver_config(config: PusherDriverConfig, builder: DiagramBuilder,
                                plant: MultibodyPlant) -> PusherPorts:
     """Adds the driver named by `config` for the gantry in `plant` (already finalized)."""
-    if not isinstance(config, SimGantryDriver):
-        raise TypeError(f"unknown pusher driver type {type(config).__name__}")
+    return config.add_to(builder, plant)
+
+
+def _add_sim_gantry(config: SimGantryDriver, builder: DiagramBuilder,
+                    plant: MultibodyPlant) -> PusherPorts:
     gantry = plant.GetModelInstanceByName(config.model_name)
     interpolator = builder.AddNamedSystem(
         "pusher.command_interpolator",

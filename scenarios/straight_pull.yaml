@@ -53,8 +53,7 @@ pose_source:
   latency: 0.01
   position_noise: 0.0005
   yaw_noise: 0.002
-  dropout_probability: 0.02
-  seed: 0
+  dropout_probability: 0.02   # seed: unset, so the scenario's random_seed
 
 task:
   body: rectangle

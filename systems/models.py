@@ -6,12 +6,14 @@ from pathlib import Path
 
 from pydrake.multibody.parsing import Parser
 
+from systems.paths import MODELS_DIR
+
 PACKAGE_NAME = "primitives"
 
 
 def models_dir() -> Path:
     """The repository's `models/` folder, registered as `package://primitives/`."""
-    return Path(__file__).resolve().parent.parent / "models"
+    return MODELS_DIR
 
 
 def configure_parser(parser: Parser) -> Parser:

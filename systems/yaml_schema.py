@@ -3,19 +3,84 @@ so that a mistake is reported as one line with the file, the line, the field's p
 what was expected (Drake's own messages name neither the file nor the field's path).
 
 Schemas are Python dataclasses or Drake's bound structs (which list `__fields__`). Types
-this checker does not know (numpy arrays, Drake's stochastic variants) are left to
-`yaml_load_typed`, whose error is then reported with the file name.
+this checker does not know (Drake's stochastic variants) are left to `yaml_load_typed`,
+whose error is then reported with the file name; numpy arrays are read as lists of floats.
+
+Values are checked too, where the YAML line is known: every float must be finite unless its
+field allows infinity, and a field may carry a `Check` (positive, a probability, a list of 3
+numbers, one of some names, ...). A dataclass lists its fields' checks in a class attribute
+`__checks__ = {"rate_hz": POSITIVE, ...}` (merged over its base classes); Drake's config
+structs have theirs in `DRAKE_CHECKS`. Checks of several fields together, and of names that
+need the models, come after loading (`systems.scenario_files.FieldLocator`).
 """
 
 from __future__ import annotations
 
 import dataclasses as dc
+import math
 import types
 import typing
 from pathlib import Path
 
+import numpy as np
 import yaml
+from pydrake.common import schema as drake_schema
 from pydrake.common.yaml import yaml_load_typed
+from pydrake.geometry import Rgba
+from pydrake.multibody.plant import MultibodyPlantConfig
+from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
+from pydrake.visualization import VisualizationConfig
+
+from planning.value_checks import (  # noqa: F401 - re-exported for the schemas
+    COUNT,
+    FINITE,
+    FRACTION,
+    NON_NEGATIVE,
+    NON_NEGATIVE_INT,
+    POSITIVE,
+    POSITIVE_OR_INF,
+    PROBABILITY,
+    SEED,
+    Check,
+    one_of,
+    vector,
+)
+
+DRAKE_CHECKS: dict[type, dict[str, Check]] = {
+    MultibodyPlantConfig: {
+        "time_step": Check("a time step >= 0 (0: continuous)", lambda v: v >= 0),
+        "penetration_allowance": POSITIVE,
+        "stiction_tolerance": POSITIVE,
+        "sap_near_rigid_threshold": NON_NEGATIVE,
+        "contact_model": one_of("point", "hydroelastic", "hydroelastic_with_fallback"),
+        "discrete_contact_approximation": one_of("", "tamsi", "sap", "similar", "lagged"),
+        "contact_surface_representation": one_of("triangle", "polygon"),
+    },
+    SimulatorConfig: {
+        "integration_scheme": one_of(*GetIntegrationSchemes()),
+        "max_step_size": POSITIVE,
+        "accuracy": POSITIVE,
+        "start_time": NON_NEGATIVE,
+        "target_realtime_rate": NON_NEGATIVE,
+    },
+    VisualizationConfig: {
+        "publish_period": POSITIVE,
+        "initial_proximity_alpha": FRACTION,
+    },
+    Rgba: {"rgba": vector(3, 4, item=FRACTION)},
+    drake_schema.Transform: {"translation": vector(3)},
+    drake_schema.Rotation.Rpy: {"deg": vector(3)},
+    drake_schema.Rotation.AngleAxis: {"axis": vector(3)},
+}
+"""Checks of the fields of Drake's config structs (see `Check`)."""
+
+
+def field_checks(schema: type) -> dict[str, Check]:
+    """Field name -> Check of a dataclass (its and its bases' `__checks__`) or Drake struct."""
+    out: dict[str, Check] = dict(DRAKE_CHECKS.get(schema, {}))
+    for cls in reversed(getattr(schema, "__mro__", ())):
+        out.update(vars(cls).get("__checks__", {}))
+    return out
 
 
 class SchemaError(ValueError):
@@ -42,18 +107,20 @@ def compose(text: str) -> yaml.Node | None:
     return yaml.compose(text, Loader=yaml.SafeLoader)
 
 
-def check_node(node: yaml.Node, schema: object, path: str) -> None:
-    """Raises SchemaError where `node` does not match `schema` (checks recursively).
-    Normalizes `node` in place for `yaml_load_typed` (see the struct case)."""
+def check_node(node: yaml.Node, schema: object, path: str, check: Check | None = None) -> None:
+    """Raises SchemaError where `node` does not match `schema` or `check` (checks
+    recursively). Normalizes `node` in place for `yaml_load_typed` (see the struct case)."""
     origin = typing.get_origin(schema)
     if origin in (typing.Union, types.UnionType):
-        _check_union(node, typing.get_args(schema), path)
+        _check_union(node, typing.get_args(schema), path, check)
     elif origin in (list, tuple):
-        _check_list(node, typing.get_args(schema), path)
+        _check_list(node, typing.get_args(schema), path, check)
     elif origin is dict:
-        _check_dict(node, typing.get_args(schema), path)
+        _check_dict(node, typing.get_args(schema), path, check)
+    elif schema is np.ndarray:  # Drake's Eigen vectors: a list of floats
+        _check_list(node, (float,), path, check)
     elif schema in (float, int, bool, str):
-        _check_scalar(node, schema, path)
+        _check_scalar(node, schema, path, check)
     elif (fields := schema_fields(schema)) is not None:
         _check_tag(node, (schema,), path)
         if node.tag.startswith("!"):
@@ -78,21 +145,41 @@ def _kind(node: yaml.Node) -> str:
 def _check_struct(node: yaml.Node, schema: type, fields: dict, path: str) -> None:
     if not isinstance(node, yaml.MappingNode):
         _fail(node, path, f"expected a mapping of {schema.__name__} fields, got {_kind(node)}")
+    checks = field_checks(schema)
     for key_node, value_node in node.value:
         key = key_node.value
         if key not in fields:
             known = ", ".join(fields)
             _fail(key_node, _join(path, key), f"unknown field; expected one of: {known}")
-        check_node(value_node, fields[key], _join(path, key))
+        check_node(value_node, fields[key], _join(path, key), checks.get(key))
 
 
-def _check_scalar(node: yaml.Node, kind: type, path: str) -> None:
+def _check_scalar(node: yaml.Node, kind: type, path: str, check: Check | None = None) -> None:
     if not isinstance(node, yaml.ScalarNode):
         _fail(node, path, f"expected a {kind.__name__}, got {_kind(node)}")
     if kind is str:
+        if check is not None and check.choices and node.value not in check.choices:
+            _fail(node, path, f"expected {check.expected}, got {_kind(node)}")
         return
     if not _parses_as(node.value, kind):
-        _fail(node, path, f"expected a {kind.__name__}, got {_kind(node)}")
+        _fail(node, path, f"expected {_article(kind.__name__)}, got {_kind(node)}")
+    if kind is bool:
+        return
+    if kind is float and check is None:
+        check = FINITE
+    if check is not None and not check.allows(scalar_value(node.value)):
+        _fail(node, path, f"expected {check.expected}, got {node.value}")
+
+
+def _article(name: str) -> str:
+    return f"an {name}" if name[0] in "aeiou" else f"a {name}"
+
+
+def scalar_value(text: str) -> float:
+    """The number that Drake's loader reads from the YAML scalar `text` (`.inf`, `.nan`, ...
+    included)."""
+    special = {".inf": math.inf, "+.inf": math.inf, "-.inf": -math.inf, ".nan": math.nan}
+    return special[text.lower()] if text.lower() in special else float(text)
 
 
 def _parses_as(text: str, kind: type) -> bool:
@@ -109,35 +196,45 @@ def _parses_as(text: str, kind: type) -> bool:
     return True
 
 
-def _check_list(node: yaml.Node, args: tuple, path: str) -> None:
+def _check_list(node: yaml.Node, args: tuple, path: str, check: Check | None = None) -> None:
     if not isinstance(node, yaml.SequenceNode):
         _fail(node, path, f"expected a list, got {_kind(node)}")
+    if check is not None and check.length and len(node.value) not in check.length:
+        got = "[" + ", ".join(_text(child) for child in node.value) + "]"
+        _fail(node, path, f"expected {check.expected}, got {got}")
     item = args[0] if args else object
+    is_vector = check is not None and (bool(check.length) or check.item is not None)
+    item_check = check.item if is_vector else check  # a number's check holds for each item
     for i, child in enumerate(node.value):
-        check_node(child, item, f"{path}[{i}]")
+        check_node(child, item, f"{path}[{i}]", item_check)
 
 
-def _check_dict(node: yaml.Node, args: tuple, path: str) -> None:
+def _text(node: yaml.Node) -> str:
+    return node.value if isinstance(node, yaml.ScalarNode) else _kind(node)
+
+
+def _check_dict(node: yaml.Node, args: tuple, path: str, check: Check | None = None) -> None:
     if not isinstance(node, yaml.MappingNode):
         _fail(node, path, f"expected a mapping, got {_kind(node)}")
     value_type = args[1] if len(args) == 2 else object
     for key_node, value_node in node.value:
-        check_node(value_node, value_type, _join(path, key_node.value))
+        check_node(value_node, value_type, _join(path, key_node.value), check)
 
 
-def _check_union(node: yaml.Node, options: tuple, path: str) -> None:
+def _check_union(node: yaml.Node, options: tuple, path: str, check: Check | None = None
+                 ) -> None:
     named = [o for o in options if o is not type(None)]
     if type(None) in options and isinstance(node, yaml.ScalarNode) and node.value in ("", "null"):
         return
     tag = node.tag[1:] if node.tag.startswith("!") else None
     if tag is None:  # Drake's loader reads an untagged value as the first type
-        check_node(node, named[0], path)
+        check_node(node, named[0], path, check)
         return
     for option in named:
         if getattr(option, "__name__", "") == tag:
             fields = schema_fields(option)
             if fields is None:
-                check_node(node, option, path)
+                check_node(node, option, path, check)
             else:
                 _check_struct(node, option, fields, path)  # the tag stays: it picks the type
             return
@@ -162,31 +259,46 @@ def _join(path: str, key: str) -> str:
     return f"{path}.{key}" if path else str(key)
 
 
-def read_checked(
-    path: Path, schema: type, error: type[ValueError], what: str, allow_empty: bool = False
-) -> yaml.Node | None:
-    """Reads the YAML file `path` and checks it against `schema` (normalizing it for
-    `load_checked`); every problem raises `error` with one line naming the file, the line
-    and the field. `what` names the kind of file in messages ("scenario file"). An empty
-    file gives None if `allow_empty`, else an error."""
+def read_yaml(path: Path, error: type[ValueError], what: str,
+              allow_empty: bool = False) -> yaml.Node | None:
+    """The node tree of the YAML file `path` (nothing constructed). An unreadable file or
+    bad YAML raises `error` with one line; `what` names the kind of file ("scenario file").
+    An empty file gives None if `allow_empty`, else an error."""
     try:
         text = path.read_text()
-    except OSError as e:
-        raise error(f"{path}: cannot read the {what} ({e.strerror})") from None
+    except (OSError, UnicodeDecodeError) as e:
+        reason = getattr(e, "strerror", None) or "not UTF-8 text"
+        raise error(f"{path}: cannot read the {what} ({reason})") from None
     try:
         node = compose(text)
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         where = f":{mark.line + 1}" if mark else ""
-        raise error(f"{path}{where}: not valid YAML ({getattr(e, 'problem', e)})") from None
-    if node is None and allow_empty:
-        return None
+        problem = getattr(e, "problem", None) or str(e).splitlines()[0]
+        raise error(f"{path}{where}: not valid YAML ({problem})") from None
+    if node is None and not allow_empty:
+        raise error(f"{path}: the {what} is empty")
+    return node
+
+
+def check_document(path: Path, node: yaml.Node, schema: type, error: type[ValueError]) -> None:
+    """Checks a top-level node against `schema` (normalizing it for `load_checked`); every
+    problem raises `error` as `file:line: field: message`."""
     if not isinstance(node, yaml.MappingNode):
-        raise error(f"{path}: (top level): expected a mapping of {schema.__name__} fields")
+        raise error(f"{path}:1: (top level): expected a mapping of {schema.__name__} fields")
     try:
         check_node(node, schema, "")
     except SchemaError as e:
         raise error(f"{path}:{e.line}: {e.field}: {e.message}") from None
+
+
+def read_checked(
+    path: Path, schema: type, error: type[ValueError], what: str, allow_empty: bool = False
+) -> yaml.Node | None:
+    """`read_yaml` and `check_document` in one step."""
+    node = read_yaml(path, error, what, allow_empty)
+    if node is not None:
+        check_document(path, node, schema, error)
     return node
 
 

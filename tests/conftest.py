@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from systems.scenario import DEFAULT_SCENARIO, SCENARIOS_DIR
+from systems.paths import DEFAULT_SCENARIO, SCENARIOS_DIR
 
 
 @pytest.fixture

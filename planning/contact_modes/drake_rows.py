@@ -18,14 +18,17 @@ supported by Drake: model grounds as large thin boxes.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from pydrake.geometry import Box
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import BodyIndex, JacobianWrtVariable, JointIndex
-from pydrake.systems.framework import Context
 
 from planning.contact_modes.rows import ContactRows, tangent_directions
+
+if TYPE_CHECKING:  # planning/ needs no Systems: the Context is only a type here
+    from pydrake.systems.framework import Context
 
 _CORNERS = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float)
 

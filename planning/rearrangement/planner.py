@@ -2,7 +2,7 @@
 
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
@@ -27,14 +27,18 @@ def make_simulator(instance: Instance) -> Box2DPushSim:
 
 
 def plan(instance: Instance, method: str | None = None, seed: int = 0,
-         time_limit: float | None = None, sim: PushSimulator | None = None) -> Plan:
+         time_limit: float | None = None, sim: PushSimulator | None = None,
+         should_stop: Callable[[], bool] | None = None) -> Plan:
     """Plans pushes from `instance.initial` to its goal with `method` ("ils", Algorithm 2, or
     "egreedy"; default the problem's) within `time_limit` seconds (default the problem's),
-    with random numbers from `seed`."""
+    with random numbers from `seed`. `should_stop`, polled with the deadline, ends the
+    search early (the best plan so far is returned)."""
     method = method or instance.params.method
     limit = instance.params.time_limit if time_limit is None else time_limit
     sim = sim or make_simulator(instance)
     ctx = SearchContext(instance, sim, np.random.default_rng(seed), time.perf_counter() + limit)
+    if should_stop is not None:
+        ctx.should_stop = should_stop
     return METHODS[method](ctx, instance.initial)
 
 

@@ -7,6 +7,18 @@ objects, so this module must not use `from __future__ import annotations`.
 
 import dataclasses as dc
 
+from planning.value_checks import (
+    COUNT,
+    FRACTION,
+    NON_NEGATIVE,
+    NON_NEGATIVE_INT,
+    POSITIVE,
+    SEED,
+    each,
+    one_of,
+    vector,
+)
+
 
 @dc.dataclass
 class Workspace:
@@ -19,6 +31,8 @@ class Workspace:
     # Thickness of the virtual out-of-bounds band inside the workspace's edge (thesis 3.6.1):
     # only the pusher goes there; objects start inside it and goals lie inside it.
     margin: float = 2.0
+
+    __checks__ = {"center": vector(2), "size": vector(2, item=POSITIVE), "margin": NON_NEGATIVE}
 
 
 @dc.dataclass
@@ -38,6 +52,9 @@ class ObjectGroup:
     # Initial poses [x, y, theta], one per block; empty: the blocks are placed by `initial`.
     poses: list[list[float]] = dc.field(default_factory=list)
 
+    __checks__ = {"size": vector(2, item=POSITIVE), "symmetry": COUNT, "count": COUNT,
+                  "poses": each(vector(3))}
+
 
 @dc.dataclass
 class InitialState:
@@ -55,6 +72,9 @@ class InitialState:
     # grid: centre-to-centre spacing of the cells (at least the blocks' size).
     pitch: float = 4.0
 
+    __checks__ = {"kind": one_of("random", "grid"), "seed": SEED, "columns": COUNT,
+                  "pitch": POSITIVE}
+
 
 @dc.dataclass
 class Pusher:
@@ -62,6 +82,8 @@ class Pusher:
 
     # [depth along the push, width across it]: the 3 x 0.5 fence is [0.5, 3.0].
     size: list[float] = dc.field(default_factory=lambda: [0.5, 3.0])
+
+    __checks__ = {"size": vector(2, item=POSITIVE)}
 
 
 @dc.dataclass
@@ -88,6 +110,10 @@ class GoalTerm:
     # Goal tolerance delta: an object is at its goal when its distance is at most this.
     tolerance: float = 0.1
 
+    __checks__ = {"kind": one_of("euclidean", "assignment"), "count": NON_NEGATIVE_INT,
+                  "nearest_to": vector(0, 2), "goals": each(vector(3)),
+                  "weights": vector(3, item=NON_NEGATIVE), "tolerance": POSITIVE}
+
 
 @dc.dataclass
 class PlannerParams:
@@ -112,6 +138,11 @@ class PlannerParams:
     search_length: int = 10
     # Planning time limit in seconds (thesis 3.6.2).
     time_limit: float = 20.0
+
+    __checks__ = {"method": one_of("ils", "egreedy"), "velocity_set": one_of("com", "nesw", "oct"),
+                  "greedy_distance": POSITIVE, "random_distance": POSITIVE,
+                  "greedy_probability": FRACTION, "temperature": POSITIVE, "search_length": COUNT,
+                  "time_limit": POSITIVE}
 
 
 @dc.dataclass

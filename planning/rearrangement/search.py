@@ -36,6 +36,8 @@ class SearchContext:
     rng: np.random.Generator
     deadline: float
     clock: Callable[[], float] = time.perf_counter
+    # Polled with the deadline: returns True to end the search early (an interrupted run).
+    should_stop: Callable[[], bool] = lambda: False
 
     @property
     def scene(self) -> Scene:
@@ -57,8 +59,8 @@ class SearchContext:
         return self.instance.in_bounds + np.array([[half, half], [-half, -half]])
 
     def out_of_time(self) -> bool:
-        """Whether the deadline has passed."""
-        return self.clock() >= self.deadline
+        """Whether the deadline has passed (or the caller asks the search to stop)."""
+        return self.clock() >= self.deadline or self.should_stop()
 
 
 @dc.dataclass(frozen=True)

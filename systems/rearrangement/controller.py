@@ -1,0 +1,328 @@
+"""Closed-loop push rearrangement (thesis 3.6.3-3.6.4): plan one push from the measured block
+poses, execute it with the fence, read the poses again, replan.
+
+`PushRearrangementController` is a LeafSystem with the station's port names: inputs
+`block_<i>.pose_measured` and `pusher.deflection`, output `pusher.position`. Its state (one
+abstract value, changed only in its periodic event) is a small state machine:
+
+    wait     the fence is up; once it has settled, read the poses and plan one push
+    approach lift, travel above the blocks, turn, go down behind the pre-push pose; a slide
+             deflection on the way down is a top contact: lift, move `retry_offset` back
+             along the push and try again (at most `max_retries` times)
+    push     move along the push direction for the planned distance, then lift -> wait
+    done     the goal is reached (as measured), or the run gave up (see `reason`)
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import logging
+import math
+import time
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector, Context, LeafSystem, State
+
+from hardware.pose_source import PoseMeasurement, planar_pose
+from planning.rearrangement.instance import Instance
+from planning.rearrangement.planner import make_simulator, next_step
+from systems.errors import ScenarioError
+from systems.rearrangement.scenario import PushExecution
+
+log = logging.getLogger(__name__)
+
+# The fence passes the blocks' tops slowly from this far above them to this far below, m.
+TOUCH_MARGIN = 0.003
+# Knots of an approach motion from the start of its slow part to its end.
+DESCENT_KNOTS = 3
+
+
+@dc.dataclass(frozen=True)
+class Motion:
+    """A piecewise-linear pusher trajectory: pose q = (x, y, z, yaw) at each knot time."""
+
+    times: np.ndarray  # (k,) increasing
+    knots: np.ndarray  # (k, 4)
+
+    @property
+    def end_time(self) -> float:
+        """When the last knot is reached."""
+        return float(self.times[-1])
+
+    @property
+    def end(self) -> np.ndarray:
+        """The last knot."""
+        return self.knots[-1]
+
+    def at(self, t: float) -> np.ndarray:
+        """q at time `t` (held before the first and after the last knot)."""
+        return np.array([np.interp(t, self.times, self.knots[:, i]) for i in range(4)])
+
+
+@dc.dataclass(frozen=True)
+class Speeds:
+    """Speeds of the fence's moves (m/s, rad/s)."""
+
+    travel: float
+    vertical: float
+    yaw: float
+    push: float
+
+
+def heading(direction: np.ndarray, yaw_now: float) -> float:
+    """The fence's yaw for pushing along `direction`: the fence is symmetric front to back,
+    so of the angles equivalent modulo pi, the one nearest `yaw_now`."""
+    angle = math.atan2(direction[1], direction[0])
+    return angle + math.pi * round((yaw_now - angle) / math.pi)
+
+
+def extend(motion: Motion, targets: list[np.ndarray], speeds: Speeds, push: bool = False
+           ) -> Motion:
+    """`motion` followed by straight moves through `targets`, each timed by its slowest
+    axis (a push runs at the push speed)."""
+    times, knots = list(motion.times), list(motion.knots)
+    for target in targets:
+        delta = np.abs(np.asarray(target) - knots[-1])
+        planar = speeds.push if push else speeds.travel
+        duration = max(math.hypot(delta[0], delta[1]) / planar, delta[2] / speeds.vertical,
+                       delta[3] / speeds.yaw, 1e-3)
+        times.append(times[-1] + duration)
+        knots.append(np.asarray(target, dtype=float))
+    return Motion(np.array(times), np.array(knots))
+
+
+def hold(q: np.ndarray, t: float) -> Motion:
+    """Standing still at `q` from time `t`."""
+    return Motion(np.array([t]), np.array([q], dtype=float))
+
+
+@dc.dataclass(frozen=True)
+class Push:
+    """One push in metres: the fence's centre moves from `start` along `direction`."""
+
+    start: np.ndarray  # (2,)
+    direction: np.ndarray  # (2,) unit
+    distance: float
+    target: int
+    predicted_cost: float
+
+
+@dc.dataclass(frozen=True)
+class PushRecord:
+    """What happened to one planned push (for metrics and pushes.csv)."""
+
+    time: float  # simulated time when it was planned
+    target: int
+    start: tuple[float, float]
+    direction: tuple[float, float]
+    distance: float
+    measured_cost: float  # cost-to-goal of the measured poses it was planned from
+    predicted_cost: float  # the planner's cost after the push
+    objects_at_goal: int  # measured, before the push
+    retries: int  # top contacts on its way down
+    executed: bool  # false if it was given up after max_retries top contacts
+    plan_seconds: float  # wall time of planning
+
+
+@dc.dataclass(frozen=True)
+class ControllerState:
+    """The controller's state machine (see the module docstring)."""
+
+    phase: str = "wait"
+    motion: Motion | None = None
+    push: Push | None = None
+    retries: int = 0
+    planned: int = 0  # plans made so far (push k plans with seed (seed, k))
+    failed_plans: int = 0  # consecutive plans that found no useful push
+    top_contacts: int = 0
+    stale_plans: int = 0  # plans made from poses captured before the last push ended
+    records: tuple[PushRecord, ...] = ()
+    reason: str = ""  # why the run is done
+
+    @property
+    def pushes(self) -> int:
+        """Pushes executed."""
+        return sum(r.executed for r in self.records)
+
+
+class PushRearrangementController(LeafSystem):
+    """Plans and executes pushes one at a time from the measured poses (module docstring)."""
+
+    def __init__(self, instance: Instance, execution: PushExecution, blocks: list[str],
+                 block_height: float, fence_height: float, length_unit: float,
+                 start_xy: np.ndarray):
+        super().__init__()
+        margin = execution.band_margin / length_unit
+        shrunk = instance.in_bounds + np.array([[margin, margin], [-margin, -margin]])
+        if np.any(shrunk[1] <= shrunk[0]):
+            raise ScenarioError(f"execution.band_margin {execution.band_margin} leaves no room "
+                             "inside the out-of-bounds band")
+        self._instance = dc.replace(instance, in_bounds=shrunk)
+        self._execution = execution
+        self._unit = length_unit
+        self._sim = make_simulator(instance)  # scratch: set_state() resets it before each use
+        self._z_push = block_height / 2
+        self._z_travel = block_height + execution.clearance + fence_height / 2
+        # The fence's centre heights between which it passes the blocks' tops slowly.
+        top = block_height + fence_height / 2
+        self._touch_band = (top + TOUCH_MARGIN, top - TOUCH_MARGIN)
+        e = execution
+        self._speeds = Speeds(e.travel_speed, e.vertical_speed, e.yaw_speed, e.push_speed)
+        self._pose_ports = [
+            self.DeclareAbstractInputPort(f"{name}.pose_measured",
+                                          AbstractValue.Make(PoseMeasurement()))
+            for name in blocks]
+        self._deflection = self.DeclareVectorInputPort("pusher.deflection", 1)
+        # Where the fence starts: at travel height above `start_xy` (metres), heading +x.
+        self.initial_position = np.array([*start_xy, self._z_travel, 0.0])
+        start = ControllerState(motion=hold(self.initial_position, 0.0))
+        self._state = self.DeclareAbstractState(AbstractValue.Make(start))
+        self.DeclareVectorOutputPort("pusher.position", 4, self._output,
+                                     prerequisites_of_calc={self.all_state_ticket(),
+                                                            self.time_ticket()})
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period_sec=e.control_period,
+                                                    offset_sec=0.0, update=self._update)
+
+    def state(self, context: Context) -> ControllerState:
+        """The controller's state in `context` (its own context)."""
+        return context.get_abstract_state(self._state).get_value()
+
+    def _output(self, context: Context, output: BasicVector) -> None:
+        output.SetFromVector(self.state(context).motion.at(context.get_time()))
+
+    def _update(self, context: Context, state: State) -> None:
+        s, t = self.state(context), context.get_time()
+        handler = {"wait": self._wait, "approach": self._approach, "push": self._pushing,
+                   "done": lambda context, s, t: s}[s.phase]
+        new = handler(context, s, t)
+        if new is not s:
+            state.get_mutable_abstract_state(self._state).set_value(new)
+
+    def measured_poses(self, context: Context, since: float = -math.inf
+                       ) -> np.ndarray | None:
+        """(n, 3) measured block poses in problem units; None until every block has a
+        measurement captured at `since` or later."""
+        measurements = [port.Eval(context) for port in self._pose_ports]
+        if not all(m.valid and m.stamp >= since for m in measurements):
+            return None
+        poses = np.array([planar_pose(m.pose) for m in measurements])
+        poses[:, :2] /= self._unit
+        return poses
+
+    def _wait(self, context: Context, s: ControllerState, t: float) -> ControllerState:
+        e = self._execution
+        settled = s.motion.end_time + e.settle_time
+        if t < settled - 1e-9:
+            return s
+        # Poses captured after the fence stopped; if packets are lost for longer than
+        # `max_pose_age`, the last poses received are used (and the plan counted as stale).
+        poses = self.measured_poses(context, since=s.motion.end_time)
+        stale = poses is None and t >= settled + e.max_pose_age
+        if stale:
+            poses = self.measured_poses(context)
+        if poses is None:
+            return s
+        if stale:
+            log.warning("t = %.2f: planning from poses older than the last push", t)
+            s = dc.replace(s, stale_plans=s.stale_plans + 1)
+        evaluation = self._instance.objective.evaluate(poses)
+        if evaluation.success:
+            return dc.replace(s, phase="done", reason="goal reached (measured)")
+        if s.pushes >= self._execution.max_pushes:
+            return dc.replace(s, phase="done", reason="max_pushes reached")
+        return self._plan(s, t, poses, evaluation)
+
+    def _plan(self, s: ControllerState, t: float, poses: np.ndarray, evaluation
+              ) -> ControllerState:
+        e = self._execution
+        wall = time.perf_counter()
+        step = next_step(self._instance, poses, e.method or None, seed=[e.seed, s.planned],
+                         time_limit=e.replan_time_limit, sim=self._sim,
+                         min_distance=e.min_push / self._unit)
+        seconds = time.perf_counter() - wall
+        if step is None:
+            failed = s.failed_plans + 1
+            if failed >= e.max_failed_plans:
+                return dc.replace(s, phase="done", planned=s.planned + 1,
+                                  reason=f"no useful push in {failed} plans")
+            return dc.replace(s, planned=s.planned + 1, failed_plans=failed)
+        a = step.action
+        push = Push(np.asarray(a.start) * self._unit, np.asarray(a.direction),
+                    a.distance * self._unit, a.target, step.evaluation.cost)
+        record = PushRecord(t, a.target, tuple(push.start), tuple(push.direction),
+                            push.distance, evaluation.cost, push.predicted_cost,
+                            int(np.sum(evaluation.at_goal)), 0, False, seconds)
+        log.debug("t = %.2f: push %d on block %d (cost %.4g -> %.4g predicted)", t,
+                  s.planned, a.target, evaluation.cost, push.predicted_cost)
+        return self.begin_push(dc.replace(s, planned=s.planned + 1, failed_plans=0,
+                                          records=(*s.records, record)), push, t)
+
+    def begin_push(self, s: ControllerState, push: Push, t: float) -> ControllerState:
+        """State `s` changed to start executing `push` at time `t` from where the fence is
+        (the last record of `s` is the push's)."""
+        motion = self._approach_motion(hold(s.motion.at(t), t), push)
+        return dc.replace(s, phase="approach", motion=motion, push=push, retries=0)
+
+    def _approach_motion(self, motion: Motion, push: Push) -> Motion:
+        """Up to the travel height, over the pre-push pose, turned, down to push height."""
+        q = motion.end
+        yaw = heading(push.direction, q[3])
+        x, y = push.start
+        up = [q[0], q[1], max(q[2], self._z_travel), q[3]]
+        above = np.array([x, y, self._z_travel, yaw])
+        motion = extend(motion, [np.array(up), above], self._speeds)
+        motion = Motion(np.append(motion.times, motion.end_time + self._execution.dwell),
+                        np.vstack([motion.knots, above]))
+        # Down to just above the blocks' tops, slowly past them (where a top contact
+        # happens, so that the fence lands gently), then down to push height.
+        touch = [np.array([x, y, z, yaw]) for z in self._touch_band]
+        motion = extend(motion, [touch[0]], self._speeds)
+        motion = extend(motion, [touch[1]], dc.replace(self._speeds,
+                                                       vertical=self._execution.touch_speed))
+        return extend(motion, [np.array([x, y, self._z_push, yaw])], self._speeds)
+
+    def _approach(self, context: Context, s: ControllerState, t: float) -> ControllerState:
+        # The slide is watched from the slow part of the descent on (DESCENT_KNOTS before
+        # the end): the fast moves before it deflect it by the fence's inertia alone.
+        descending = len(s.motion.times) > DESCENT_KNOTS and t >= s.motion.times[-DESCENT_KNOTS]
+        if descending and (self._deflection.Eval(context)[0]
+                           > self._execution.top_contact_threshold):
+            return self._top_contact(s, t)
+        if t < s.motion.end_time:
+            return s
+        push = s.push
+        end = np.array([*(push.start + push.distance * push.direction), self._z_push,
+                        s.motion.end[3]])
+        motion = extend(hold(s.motion.end, t), [end], self._speeds, push=True)
+        return dc.replace(s, phase="push", motion=motion)
+
+    def _top_contact(self, s: ControllerState, t: float) -> ControllerState:
+        """Thesis 3.6.3: "On top-contact, the pusher was repositioned 3 mm behind and the
+        action retried"; after `max_retries` the push is given up and the controller
+        replans."""
+        e = self._execution
+        lifted = self._lift(s.motion.at(t), t)
+        contacts = s.top_contacts + 1
+        if s.retries >= e.max_retries:
+            log.info("t = %.2f: push on block %d given up after %d top contacts", t,
+                     s.push.target, s.retries + 1)
+            return dc.replace(s, phase="wait", motion=lifted, push=None,
+                              top_contacts=contacts)
+        push = dc.replace(s.push, start=s.push.start - e.retry_offset * s.push.direction)
+        records = (*s.records[:-1], dc.replace(s.records[-1], retries=s.retries + 1,
+                                               start=tuple(push.start)))
+        return dc.replace(s, motion=self._approach_motion(lifted, push), push=push,
+                          retries=s.retries + 1, top_contacts=contacts, records=records)
+
+    def _pushing(self, context: Context, s: ControllerState, t: float) -> ControllerState:
+        if t < s.motion.end_time:
+            return s
+        records = (*s.records[:-1], dc.replace(s.records[-1], executed=True))
+        return dc.replace(s, phase="wait", motion=self._lift(s.motion.end, t), push=None,
+                          records=records)
+
+    def _lift(self, q: np.ndarray, t: float) -> Motion:
+        """Straight up from `q` at time `t` to the travel height."""
+        return extend(hold(q, t), [np.array([q[0], q[1], self._z_travel, q[3]])],
+                      self._speeds)

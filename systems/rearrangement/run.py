@@ -1,0 +1,190 @@
+"""Runs a rearrangement scenario closed loop and writes its run folder:
+
+    runs/<time>-<scenario>/
+        scenario.yaml     the fully resolved scenario
+        metrics.json      success, objects at goal (true and measured), pushes, top contacts,
+                          simulated and wall time, planning time
+        pushes.csv        every planned push: time, block, start, direction, distance,
+                          measured and predicted cost, retries, executed
+        arrangement.png   the initial and final true states, with the goals
+        cost.png          the measured cost-to-goal over time
+        replay.html       Meshcat's self-contained replay of the whole run
+        run.log           the log of the run
+"""
+
+from __future__ import annotations
+
+import csv
+import logging
+import time
+from pathlib import Path
+
+import numpy as np
+from pydrake.geometry import Meshcat
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+
+from planning.rearrangement.instance import make_instance
+from systems import run_folder
+from systems.interruption import Interruption
+from systems.rearrangement.controller import ControllerState
+from systems.rearrangement.diagram import RearrangementDiagram, build_rearrangement_diagram
+from systems.rearrangement.plots import plot_arrangement, plot_cost
+from systems.rearrangement.problem_files import load_problem
+from systems.rearrangement.scenario import RearrangementScenario
+from systems.run_folder import RunResult
+from systems.scenario_files import dump_scenario
+
+log = logging.getLogger(__name__)
+
+# Simulated seconds between progress updates and checks for the end of the run.
+CHUNK = 0.5
+# After the controller is done, the simulation runs this much longer (s).
+SETTLE_TIME = 0.3
+# Failed contact solves the run recovers from (see `_recover`) before it gives up.
+MAX_RECOVERIES = 20
+
+
+def run_rearrangement(scenario: RearrangementScenario, output_root: Path | str = "runs",
+                      meshcat: Meshcat | None = None, replay: bool = True,
+                      progress: bool = True, interruption: Interruption | None = None
+                      ) -> RunResult:
+    """Builds, simulates and records `scenario`; returns the run folder and metrics. The
+    Diagram is built before the run folder is made; a SIGINT/SIGTERM caught by
+    `interruption` ends the simulation at its next step and the run is written up to there."""
+    wall_start = time.perf_counter()
+    instance = make_instance(load_problem(scenario.problem), scenario.trial)
+    if replay and meshcat is None:
+        meshcat = _meshcat(instance, scenario.length_unit)
+    built = build_rearrangement_diagram(scenario, instance, meshcat if replay else None)
+    folder = run_folder.make_run_folder(output_root, scenario.name or "rearrangement")
+    outcome = run_folder.Advanced()
+
+    def simulate() -> dict:
+        nonlocal outcome
+        outcome, metrics = _simulate(scenario, built, folder, meshcat if replay else None,
+                                     progress, interruption, wall_start)
+        return metrics
+
+    metrics = run_folder.record_run(folder, dump_scenario(scenario), simulate)
+    return RunResult(folder, metrics, outcome.signum)
+
+
+def _meshcat(instance, unit: float) -> Meshcat:
+    """A localhost Meshcat looking down at the workspace from the front."""
+    lo, hi = instance.bounds * unit
+    center, extent = (lo + hi) / 2, float(np.max(hi - lo))
+    camera = (center[0], center[1] - 0.9 * extent, 0.9 * extent)
+    return run_folder.local_meshcat(camera, (center[0], center[1], 0.0))
+
+
+def _simulate(scenario: RearrangementScenario, built: RearrangementDiagram, folder: Path,
+              meshcat: Meshcat | None, progress: bool, interruption: Interruption | None,
+              wall_start: float) -> tuple[run_folder.Advanced, dict]:
+    instance = built.instance
+    simulator = Simulator(built.diagram)
+    ApplySimulatorConfig(scenario.simulator_config, simulator)
+    root = simulator.get_mutable_context()
+    built.initialize(root)
+    if meshcat is not None:
+        meshcat.StartRecording()
+    log.info("running '%s' (%d blocks) for at most %.0f simulated s", scenario.name,
+             instance.num_objects, scenario.simulation_duration)
+    simulator.Initialize()
+    controller_context = built.controller.GetMyContextFromRoot(root)
+    done_at: list[float] = []
+
+    def on_chunk(t: float) -> str:
+        state = built.controller.state(controller_context)
+        if state.phase == "done" and not done_at:
+            log.info("t = %.1f s: %s", t, state.reason)
+            done_at.append(t)
+        return "controller done" if done_at and t >= done_at[0] + SETTLE_TIME - 1e-9 else ""
+
+    outcome = run_folder.simulate(
+        simulator, scenario.simulation_duration, CHUNK, interruption=interruption,
+        progress=progress, on_chunk=on_chunk,
+        recover=lambda e, count: _recover(built, simulator, e, count),
+        postfix=lambda: f"{built.controller.state(controller_context).pushes} pushes")
+    wall = time.perf_counter() - wall_start
+    state = built.controller.state(controller_context)
+    final = built.station.true_block_poses(root)
+    _write_pushes(folder / "pushes.csv", state)
+    plot_arrangement(instance, instance.initial, final, folder / "arrangement.png")
+    if state.records:
+        plot_cost(np.array([r.time for r in state.records]),
+                  np.array([r.measured_cost for r in state.records]),
+                  np.array([r.predicted_cost for r in state.records]), folder / "cost.png")
+    if meshcat is not None:
+        run_folder.write_replay(meshcat, folder)
+    metrics = _metrics(scenario, built, root, state, final, wall)
+    metrics["solver_recoveries"] = [round(t, 3) for t in outcome.recoveries]
+    if outcome.stop_reason and outcome.stop_reason != "controller done":
+        metrics["stop_reason"] = outcome.stop_reason
+    return outcome, metrics
+
+
+def _recover(built: RearrangementDiagram, simulator: Simulator, error: RuntimeError,
+             count: int) -> bool:
+    """The documented fallback for a failed SAP solve: every body is put at rest where it
+    is (the blocks are quasi-static: their table damping stops them within a time step
+    anyway) and the simulation goes on from the last step that converged. Other errors, and
+    more than MAX_RECOVERIES failures, stop the run."""
+    if "SAP" not in str(error) or count > MAX_RECOVERIES:
+        return False
+    root = simulator.get_mutable_context()
+    plant = built.station.plant
+    context = plant.GetMyMutableContextFromRoot(root)
+    plant.SetVelocities(context, np.zeros(plant.num_velocities()))
+    simulator.Initialize()  # the failed step leaves the context's time unlike the simulator's
+    log.warning("t = %.2f s: the contact solver failed to converge; bodies put at rest and "
+                "the simulation resumed (recovery %d of at most %d)", root.get_time(), count,
+                MAX_RECOVERIES)
+    return True
+
+
+def _write_pushes(path: Path, state: ControllerState) -> None:
+    fields = ["time", "target", "start_x", "start_y", "direction_x", "direction_y",
+              "distance", "measured_cost", "predicted_cost", "objects_at_goal", "retries",
+              "executed", "plan_seconds"]
+    with path.open("w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(fields)
+        for r in state.records:
+            writer.writerow([f"{r.time:.3f}", r.target, *(f"{v:.5f}" for v in r.start),
+                             *(f"{v:.4f}" for v in r.direction), f"{r.distance:.5f}",
+                             f"{r.measured_cost:.6g}", f"{r.predicted_cost:.6g}",
+                             r.objects_at_goal, r.retries, int(r.executed),
+                             f"{r.plan_seconds:.4f}"])
+
+
+def _metrics(scenario: RearrangementScenario, built: RearrangementDiagram, root,
+             state: ControllerState, final: np.ndarray, wall: float) -> dict:
+    instance = built.instance
+    true = instance.objective.evaluate(final)
+    controller_context = built.controller.GetMyContextFromRoot(root)
+    measured_poses = built.controller.measured_poses(controller_context)
+    measured = (instance.objective.evaluate(measured_poses)
+                if measured_poses is not None else None)
+    sent, dropped = built.station.pose_source.packet_counts(
+        built.station.pose_source.GetMyContextFromRoot(root))
+    return {
+        "scenario": scenario.name,
+        "problem": instance.name,
+        "method": scenario.execution.method or instance.params.method,
+        "success": bool(true.success),
+        "objects_at_goal": int(np.sum(true.at_goal)),
+        "fraction_at_goal": float(np.mean(true.at_goal)),
+        "final_cost": float(true.cost),
+        "success_measured": bool(measured.success) if measured else False,
+        "objects_at_goal_measured": int(np.sum(measured.at_goal)) if measured else 0,
+        "pushes": state.pushes,
+        "planned_pushes": len(state.records),
+        "given_up_pushes": sum(not r.executed for r in state.records),
+        "top_contacts": state.top_contacts,
+        "stale_plans": state.stale_plans,
+        "stop_reason": state.reason or "simulation_duration reached",
+        "simulated_time": root.get_time(),
+        "wall_time": wall,
+        "planning_wall_time": float(sum(r.plan_seconds for r in state.records)),
+        "pose_source": {"packets": sent, "dropped": dropped},
+    }

@@ -1,0 +1,221 @@
+"""Rearrangement scenario files: closed-loop push rearrangement (thesis 3.6.3-3.6.4) run in a
+Drake simulation, loaded into typed dataclasses.
+
+A scenario file is a rearrangement scenario when it (or its chain of `base` files) has a
+`problem:` field; `primitives run` tells the two kinds apart that way. Drake's
+`yaml_load_typed` needs real type objects, so this module must not use
+`from __future__ import annotations`.
+"""
+
+import dataclasses as dc
+from pathlib import Path
+
+from pydrake.multibody.plant import MultibodyPlantConfig
+from pydrake.systems.analysis import SimulatorConfig
+from pydrake.visualization import VisualizationConfig
+
+from hardware.pose_source import PoseSourceConfig, SimOptiTrack
+from hardware.pusher_driver import PusherDriverConfig, SimGantryDriver
+from planning.value_checks import (
+    COUNT,
+    NON_NEGATIVE,
+    NON_NEGATIVE_INT,
+    POSITIVE,
+    SEED,
+    one_of,
+)
+from systems.scenario_files import FieldLocator, load_chain
+
+
+@dc.dataclass
+class BlockPhysics:
+    """How the simulated world's blocks differ from the planner's Box2D model: each block
+    slides on a PlanarJoint whose viscous damping stands in for table friction, and blocks
+    touch each other and the fence through hydroelastic contact."""
+
+    # Height of every block, metres; 0: the block's smaller side (cubes).
+    height: float = 0.0
+    # Density of the blocks, kg/m^3 (wood, about 700).
+    density: float = 700.0
+    # Table friction as viscous damping per kg of block, N s/m/kg: a block left moving at
+    # the pusher's speed stops within 1/value seconds (quasi-static pushing). The joint's
+    # rotational damping follows for friction spread evenly over the footprint:
+    # value * mass * (a^2 + b^2) / 12.
+    table_damping: float = 60.0
+    # Hydroelastic modulus of the (compliant) blocks, Pa.
+    hydroelastic_modulus: float = 1.0e6
+    # Hunt-Crossley dissipation of the blocks' contacts, s/m.
+    dissipation: float = 5.0
+    # Coulomb friction coefficient of block-block and fence-block contacts.
+    friction: float = 0.3
+
+    __checks__ = {"height": NON_NEGATIVE, "density": POSITIVE, "table_damping": NON_NEGATIVE,
+                  "hydroelastic_modulus": POSITIVE, "dissipation": NON_NEGATIVE,
+                  "friction": NON_NEGATIVE}
+
+
+@dc.dataclass
+class PushExecution:
+    """How the controller executes the plan: one push at a time, replanning from measured
+    poses (thesis 3.6.4), with the top-contact retry of section 3.6.3."""
+
+    # Planner: "ils" or "egreedy"; empty: the problem's.
+    method: str = ""
+    # ILS only: seconds of planning before each push (its first action is executed).
+    replan_time_limit: float = 2.0
+    # egreedy: pushes the planner steers to less than this distance are not executed (they
+    # move a block less than the pose source's noise), m.
+    min_push: float = 0.002
+    # Seed of the planner; push k plans with seed (seed, k).
+    seed: int = 0
+    # Speed of the fence during a push, m/s.
+    push_speed: float = 0.05
+    # Speed of the fence moving between pushes (above the blocks), m/s.
+    travel_speed: float = 0.25
+    # Speed of the fence going down and up, m/s.
+    vertical_speed: float = 0.1
+    # Speed of the fence passing the blocks' tops on its way down (where it may land on
+    # one), m/s.
+    touch_speed: float = 0.02
+    # Turning speed of the fence, rad/s.
+    yaw_speed: float = 4.0
+    # Clearance between the fence's bottom and the blocks' tops while travelling, m.
+    clearance: float = 0.015
+    # Pause above the pre-push pose before going down, for the gantry to settle, s.
+    dwell: float = 0.1
+    # Slide deflection that counts as the fence standing on a block, m.
+    top_contact_threshold: float = 0.0005
+    # On top-contact the fence is put this far behind its pre-push pose and the push is
+    # retried (thesis 3.6.3: 3 mm), m.
+    retry_offset: float = 0.003
+    # Retries of one push before it is given up (and the controller replans).
+    max_retries: int = 3
+    # Wait after each push before poses are read again, s.
+    settle_time: float = 0.2
+    # How long after the settle time the controller waits for a pose of every block
+    # captured after the push (lost packets) before it plans from the last poses it has, s.
+    max_pose_age: float = 1.0
+    # The run stops after this many pushes.
+    max_pushes: int = 1000
+    # Consecutive plans that find no useful push before the controller gives up.
+    max_failed_plans: int = 20
+    # The controller plans as if the out-of-bounds band were this much wider, m: pushes in
+    # the real world carry blocks a little further than the planner predicts, and a block
+    # deep in the band cannot be pushed back (the fence cannot get behind it).
+    band_margin: float = 0.01
+    # Period of the controller's state machine, s.
+    control_period: float = 0.02
+
+    __checks__ = {"method": one_of("", "ils", "egreedy"), "replan_time_limit": POSITIVE,
+                  "min_push": NON_NEGATIVE, "seed": SEED, "push_speed": POSITIVE,
+                  "travel_speed": POSITIVE, "vertical_speed": POSITIVE, "touch_speed": POSITIVE,
+                  "yaw_speed": POSITIVE, "clearance": NON_NEGATIVE, "dwell": NON_NEGATIVE,
+                  "top_contact_threshold": POSITIVE, "retry_offset": NON_NEGATIVE,
+                  "max_retries": NON_NEGATIVE_INT, "settle_time": NON_NEGATIVE,
+                  "max_pose_age": NON_NEGATIVE, "max_pushes": COUNT, "max_failed_plans": COUNT,
+                  "band_margin": NON_NEGATIVE, "control_period": POSITIVE}
+
+
+@dc.dataclass
+class RearrangementScenario:
+    """Everything needed to run one problem closed loop in simulation."""
+
+    # A scenario file whose fields this one overrides, relative to this file; empty for
+    # none.
+    base: str = ""
+    # Name of the scenario, used in the run folder's name; the file's stem if empty.
+    name: str = ""
+    # The rearrangement problem: a name in scenarios/rearrangement/ (e.g. sorting-32) or a
+    # path relative to this file.
+    problem: str = ""
+    # Trial of the problem: its random initial state uses seed `initial.seed + trial`.
+    trial: int = 0
+    # Seed of every stochastic device (pose-source noise, support pads, ...) that does not
+    # set its own `seed`.
+    random_seed: int = 0
+    # Metres per problem unit (1 for the physical problems, which are in metres).
+    length_unit: float = 1.0
+    # The blocks' physics in the simulated world.
+    blocks: BlockPhysics = dc.field(default_factory=BlockPhysics)
+    # The MultibodyPlant's time step and contact model.
+    plant_config: MultibodyPlantConfig = dc.field(
+        default_factory=lambda: MultibodyPlantConfig(
+            time_step=0.02,
+            contact_model="hydroelastic_with_fallback",
+            discrete_contact_approximation="sap",
+        )
+    )
+    # The pusher driver: how `pusher.position` commands reach the fence.
+    pusher_driver: PusherDriverConfig = dc.field(default_factory=SimGantryDriver)
+    # The pose source (the thesis tracks the blocks with AprilTags from under the table);
+    # `bodies` empty: every block (block_0, block_1, ...).
+    pose_source: PoseSourceConfig = dc.field(
+        default_factory=lambda: SimOptiTrack(bodies=[], rate_hz=30.0, latency=0.05,
+                                             position_noise=0.0005, yaw_noise=0.005))
+    # How pushes are planned and executed.
+    execution: PushExecution = dc.field(default_factory=PushExecution)
+    # Simulated seconds to run at most (the thesis capped execution at 30 minutes).
+    simulation_duration: float = 1800.0
+    # The simulator's settings.
+    simulator_config: SimulatorConfig = dc.field(
+        default_factory=lambda: SimulatorConfig(target_realtime_rate=0.0)
+    )
+    # Meshcat visualization: what to draw, and how often.
+    visualization: VisualizationConfig = dc.field(
+        default_factory=lambda: VisualizationConfig(publish_period=0.1, publish_contacts=False)
+    )
+
+    __checks__ = {"trial": NON_NEGATIVE_INT, "random_seed": SEED, "length_unit": POSITIVE,
+                  "simulation_duration": POSITIVE}
+
+
+def load_rearrangement_scenario(path: str | Path) -> RearrangementScenario:
+    """Loads `path` (and its chain of `base` files) into a checked RearrangementScenario;
+    the problem's path is made absolute."""
+    return read_rearrangement_scenario(path)[0]
+
+
+def read_rearrangement_scenario(path: str | Path
+                                ) -> tuple[RearrangementScenario, FieldLocator]:
+    """The checked scenario of `path` and where each of its fields was written."""
+    from systems.rearrangement.problem_files import resolve_problem
+
+    path = Path(path)
+    scenario, locator = load_chain(path, RearrangementScenario)
+    scenario.name = scenario.name or path.stem
+    if not scenario.problem:
+        raise locator.error("problem", "expected a problem name or file")
+    problem = Path(scenario.problem)
+    if problem.suffix in (".yaml", ".yml") and not problem.is_absolute():
+        problem = locator.lines.get("problem", (path.resolve(), 0))[0].parent / problem
+    resolved = resolve_problem(problem)
+    if not resolved.is_file():
+        raise locator.error("problem", f"no such problem '{scenario.problem}'")
+    scenario.problem = str(resolved)
+    _check(scenario, locator)
+    return scenario, locator
+
+
+def _check(scenario: RearrangementScenario, locator: FieldLocator) -> None:
+    e = scenario.execution
+    positive = {"length_unit": scenario.length_unit, "blocks.density": scenario.blocks.density,
+                "execution.push_speed": e.push_speed, "execution.travel_speed": e.travel_speed,
+                "execution.vertical_speed": e.vertical_speed,
+                "execution.touch_speed": e.touch_speed, "execution.yaw_speed": e.yaw_speed,
+                "execution.control_period": e.control_period,
+                "execution.top_contact_threshold": e.top_contact_threshold,
+                "simulation_duration": scenario.simulation_duration}
+    if isinstance(scenario.pusher_driver, SimGantryDriver):
+        d = scenario.pusher_driver
+        positive.update({f"pusher_driver.{f.name}": getattr(d, f.name)
+                         for f in dc.fields(d) if f.type is float})
+    for field, value in positive.items():
+        if not value > 0:
+            raise locator.error(field, f"expected a positive number, got {value}")
+    if e.method not in ("", "ils", "egreedy"):
+        raise locator.error("execution.method", f"expected 'ils' or 'egreedy', "
+                            f"got '{e.method}'")
+    if e.band_margin < 0:
+        raise locator.error("execution.band_margin", "expected a length >= 0")
+    if e.method == "ils" and not e.replan_time_limit > 0:
+        raise locator.error("execution.replan_time_limit", "expected a positive number")

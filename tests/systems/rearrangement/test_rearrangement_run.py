@@ -1,0 +1,299 @@
+"""Closed-loop push rearrangement in Drake (thesis 3.6.3-3.6.4): the world, the pusher and its
+top-contact sensor, the controller's retry, and whole runs."""
+
+import dataclasses as dc
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from planning.rearrangement.instance import make_instance
+from planning.rearrangement.planner import next_step
+from systems.cli import main
+from systems.errors import ScenarioError
+from systems.paths import SCENARIOS_DIR
+from systems.rearrangement.controller import (
+    Push,
+    PushRecord,
+    Speeds,
+    extend,
+    heading,
+    hold,
+)
+from systems.rearrangement.diagram import build_rearrangement_diagram
+from systems.rearrangement.problem_files import load_problem
+from systems.rearrangement.run import run_rearrangement
+from systems.rearrangement.scenario import load_rearrangement_scenario
+from systems.scenario_files import has_field
+from tests.replay import position_tracks
+
+DATA = Path(__file__).parent / "data"
+RUN_SCENARIO = DATA / "push_one_block_run.yaml"
+
+
+def test_heading_uses_the_fences_front_back_symmetry():
+    assert heading(np.array([1.0, 0.0]), 0.0) == pytest.approx(0.0)
+    # Pushing along -x with the fence at yaw 0: turning by pi is not needed.
+    assert heading(np.array([-1.0, 0.0]), 0.1) == pytest.approx(0.0, abs=1e-12)
+    assert heading(np.array([0.0, 1.0]), 3.5) == pytest.approx(math.pi / 2 + math.pi)
+    for yaw in np.linspace(-7, 7, 29):
+        h = heading(np.array([0.6, -0.8]), yaw)
+        assert abs(h - yaw) <= math.pi / 2 + 1e-9
+        assert math.sin(2 * h) == pytest.approx(math.sin(2 * math.atan2(-0.8, 0.6)))
+
+
+def test_motion_timing_follows_the_slowest_axis():
+    speeds = Speeds(travel=0.2, vertical=0.1, yaw=2.0, push=0.05)
+    m = extend(hold(np.zeros(4), 1.0), [np.array([0.2, 0.0, 0.0, 0.0]),
+                                        np.array([0.2, 0.0, 0.05, 0.0]),
+                                        np.array([0.2, 0.0, 0.05, 4.0])], speeds)
+    assert m.times == pytest.approx([1.0, 2.0, 2.5, 4.5])
+    assert m.at(1.5) == pytest.approx([0.1, 0, 0, 0])
+    assert m.at(0.0) == pytest.approx(np.zeros(4))
+    assert m.at(9.0) == pytest.approx([0.2, 0, 0.05, 4.0])
+    push = extend(hold(np.zeros(4), 0.0), [np.array([0.1, 0, 0, 0])], speeds, push=True)
+    assert push.end_time == pytest.approx(2.0)
+
+
+def test_next_step_egreedy_is_seeded_and_stops_at_the_goal():
+    instance = make_instance(load_problem(DATA / "push_one_block.yaml"))
+    a = next_step(instance, instance.initial, "egreedy", seed=[3, 0])
+    b = next_step(instance, instance.initial, "egreedy", seed=[3, 0])
+    assert a is not None and b is not None
+    assert a.action.start == pytest.approx(b.action.start)
+    assert a.action.distance == b.action.distance
+    assert not np.allclose(a.state, instance.initial)
+    goal = instance.initial.copy()
+    goal[0] = [0.03, 0.0, 0.0]
+    assert next_step(instance, goal, "egreedy", seed=0) is None
+    with pytest.raises(ValueError, match="unknown method"):
+        next_step(instance, instance.initial, "annealing")
+
+
+def test_next_step_ils_returns_the_first_action_of_an_improving_plan():
+    instance = make_instance(load_problem(DATA / "push_one_block.yaml"))
+    step = next_step(instance, instance.initial, "ils", seed=1, time_limit=0.5)
+    assert step is not None
+    assert step.action.target == 0  # the bystander is at its goal already
+
+
+def test_shipped_closed_loop_scenarios_load():
+    for name in ("sorting-32", "word-icra", "word-icra-ils"):
+        path = SCENARIOS_DIR / f"{name}.yaml"
+        assert has_field(path, "problem")
+        scenario = load_rearrangement_scenario(path)
+        assert Path(scenario.problem).name == f"{name.removesuffix('-ils')}.yaml"
+        assert scenario.execution.method == ("ils" if name.endswith("ils") else "egreedy")
+        assert scenario.plant_config.time_step == 0.02
+        assert scenario.simulation_duration == 1800
+    assert not has_field(SCENARIOS_DIR / "default.yaml", "problem")
+
+
+@pytest.mark.parametrize("text, message", [
+    ("problem: no-such-problem\n", "no such problem"),
+    ("execution:\n  method: egreedy\n", "problem: expected"),
+    ("problem: sorting-32\nexecution:\n  method: greedy\n", "execution.method"),
+    ("problem: sorting-32\nexecution:\n  push_speed: 0\n", "execution.push_speed"),
+    ("problem: sorting-32\nexecution:\n  push_sped: 0.1\n", "push_sped"),
+    ("problem: sorting-32\npusher_driver: {force_limit: -1}\n", "pusher_driver.force_limit"),
+    ("problem: sorting-32\npusher_driver: !SimGantryDriver {fence_mass: 0}\n",
+     "pusher_driver.fence_mass"),
+])
+def test_bad_rearrangement_scenarios_are_rejected(tmp_path, text, message):
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    with pytest.raises(ScenarioError, match=message):
+        load_rearrangement_scenario(path)
+
+
+def test_cli_exits_2_on_a_bad_rearrangement_scenario(tmp_path, capsys):
+    path = tmp_path / "bad.yaml"
+    path.write_text("problem: sorting-32\nexecution:\n  max_retries: many\n")
+    assert main(["run", str(path), "--no-replay", "--quiet"]) == 2
+    assert "max_retries" in capsys.readouterr().err
+
+
+def _diagram(scenario_changes: dict | None = None):
+    scenario = load_rearrangement_scenario(RUN_SCENARIO)
+    for key, value in (scenario_changes or {}).items():
+        setattr(scenario.execution, key, value)
+    instance = make_instance(load_problem(scenario.problem))
+    built = build_rearrangement_diagram(scenario, instance)
+    simulator = Simulator(built.diagram)
+    root = simulator.get_mutable_context()
+    built.initialize(root)
+    return scenario, instance, built, simulator, root
+
+
+def _send_push(controller, context, start: np.ndarray) -> None:
+    """Makes `controller` (at time 0) execute a 30 mm push along +x from `start`, as if it
+    had planned it."""
+    push = Push(start, np.array([1.0, 0.0]), 0.03, 0, 0.0)
+    record = PushRecord(0.0, 0, tuple(start), (1.0, 0.0), 0.03, 0.0, 0.0, 0, 0, False, 0.0)
+    state = dc.replace(controller.state(context), records=(record,), planned=1)
+    context.get_mutable_abstract_state(0).set_value(controller.begin_push(state, push, 0.0))
+
+
+def test_top_contact_is_sensed_and_the_push_retried_3mm_behind():
+    """The fence is sent down onto the top of the red block (at x = -0.03, side 25.4 mm):
+    the slide's deflection is sensed, and the push retried 3 mm further back each time until
+    the fence clears the block's edge and the push goes through (thesis 3.6.3)."""
+    scenario, instance, built, simulator, root = _diagram({"max_retries": 5})
+    simulator.Initialize()
+    controller = built.controller
+    context = controller.GetMyMutableContextFromRoot(root)
+    block = instance.initial[0]
+    start = np.array([block[0] - 0.004, block[1]])  # over the block's top, near its centre
+    _send_push(controller, context, start)
+    simulator.AdvanceTo(12.0)
+    final = controller.state(context)
+    executed = final.records[0]
+    assert final.top_contacts >= 2
+    assert executed.retries == final.top_contacts
+    assert executed.executed
+    assert executed.start[0] == pytest.approx(start[0] - 0.003 * executed.retries)
+    moved = built.station.true_block_poses(root)[0, 0] - block[0]
+    assert moved > 0.005
+
+
+def test_top_contact_gives_up_after_max_retries():
+    scenario, instance, built, simulator, root = _diagram({"max_retries": 1})
+    simulator.Initialize()
+    controller = built.controller
+    context = controller.GetMyMutableContextFromRoot(root)
+    block = instance.initial[0]
+    start = np.array([block[0] + 0.006, block[1]])  # far from the edge it retreats to
+    _send_push(controller, context, start)
+    # Stop right after the second top contact: the push is given up, the fence lifted.
+    t = 0.0
+    while controller.state(context).top_contacts < 2 and t < 10.0:
+        t += 0.1
+        simulator.AdvanceTo(t)
+    final = controller.state(context)
+    assert final.top_contacts == 2
+    assert final.phase == "wait"
+    assert not final.records[0].executed
+    # Landing on the block barely disturbs it (under a millimetre, a degree or so).
+    after = built.station.true_block_poses(root)[0]
+    assert after[:2] == pytest.approx(block[:2], abs=1e-3)
+    assert after[2] == pytest.approx(block[2], abs=0.02)
+
+
+@pytest.fixture(scope="module")
+def closed_loop_run(tmp_path_factory):
+    scenario = load_rearrangement_scenario(RUN_SCENARIO)
+    return run_rearrangement(scenario, tmp_path_factory.mktemp("runs"), progress=False)
+
+
+def test_closed_loop_run_reaches_the_goal_in_drake(closed_loop_run):
+    metrics = closed_loop_run.metrics
+    assert metrics["success"] and metrics["success_measured"]
+    assert metrics["objects_at_goal"] == 2
+    assert 1 <= metrics["pushes"] <= 30
+    assert metrics["stop_reason"] == "goal reached (measured)"
+    folder = closed_loop_run.folder
+    for name in ("scenario.yaml", "metrics.json", "pushes.csv", "arrangement.png",
+                 "cost.png", "replay.html", "run.log"):
+        assert (folder / name).is_file(), name
+    assert json.loads((folder / "metrics.json").read_text()) == metrics
+    rows = (folder / "pushes.csv").read_text().splitlines()
+    assert len(rows) == 1 + metrics["planned_pushes"]
+    again = load_rearrangement_scenario(folder / "scenario.yaml")  # the run can be redone
+    assert again.problem == load_rearrangement_scenario(RUN_SCENARIO).problem
+
+
+def test_closed_loop_replay_shows_the_block_moving(closed_loop_run):
+    tracks = position_tracks((closed_loop_run.folder / "replay.html").read_text())
+    mover = [keys for path, keys in tracks.items() if path.endswith("block_0/block_0")]
+    assert mover, sorted(tracks)[:10]
+    first, last = mover[0][0][1], mover[0][-1][1]
+    assert last[0] - first[0] == pytest.approx(0.06, abs=0.012)
+
+
+def test_a_solver_failure_stops_the_run_but_keeps_its_results(tmp_path, monkeypatch):
+    """SAP can fail in a jam of many blocks; the run must still write what it has."""
+    import systems.rearrangement.run as run_module
+
+    class FailingSimulator(Simulator):
+        def AdvanceTo(self, t):  # noqa: N802 - Drake's name.
+            if t > 3.0:
+                raise RuntimeError("The SAP solver failed to converge at simulation time = 3\n"
+                                   "Reasons ...")
+            return super().AdvanceTo(t)
+
+    monkeypatch.setattr(run_module, "Simulator", FailingSimulator)
+    scenario = load_rearrangement_scenario(RUN_SCENARIO)
+    result = run_rearrangement(scenario, tmp_path, replay=False, progress=False)
+    assert result.metrics["stop_reason"].startswith(
+        "simulation failed at t = 3.00 s after 20 recoveries: The SAP")
+    assert len(result.metrics["solver_recoveries"]) == 20
+    assert result.metrics["planned_pushes"] >= 1
+    assert not result.metrics["success"]
+    for name in ("metrics.json", "pushes.csv", "arrangement.png", "run.log"):
+        assert (result.folder / name).is_file(), name
+    assert "simulation failed" in (result.folder / "run.log").read_text()
+
+
+def test_closed_loop_benchmark_rows_and_merge(tmp_path, monkeypatch):
+    from benchmarks import closed_loop as bench
+
+    trials = [{"success": True, "fraction_at_goal": 1.0, "pushes": 10, "simulated_time": 30.0,
+               "wall_time": 5.0},
+              {"success": False, "fraction_at_goal": 0.5, "pushes": 30, "simulated_time": 90.0,
+               "wall_time": 9.0}]
+    row = bench.summarize("sorting-32", trials)
+    assert row["successes"] == 1 and row["success_rate"] == 0.5
+    assert row["success_stderr"] == pytest.approx(math.sqrt(0.25 / 2))
+    assert row["fraction_at_goal"] == 0.75 and row["mean_pushes"] == 20
+    output = tmp_path / "closed-loop.json"
+    monkeypatch.setattr(bench, "OUTPUT", output)
+    output.write_text(json.dumps({"rows": [{"problem": "word-icra", "trials": 3},
+                                           {"problem": "sorting-32", "trials": 9}]}))
+    merged = bench.merge([row])["rows"]
+    assert [r["problem"] for r in merged] == ["sorting-32", "word-icra"]
+    assert merged[0]["trials"] == 2 and merged[1]["trials"] == 3
+
+
+def test_next_step_skips_pushes_shorter_than_min_distance():
+    instance = make_instance(load_problem(DATA / "push_one_block.yaml"))
+    for seed in range(10):
+        step = next_step(instance, instance.initial, "egreedy", seed=seed, min_distance=0.02)
+        assert step is None or step.action.distance >= 0.02
+
+
+def test_a_single_solver_failure_is_recovered_from(tmp_path, monkeypatch):
+    import systems.rearrangement.run as run_module
+
+    class OnceFailingSimulator(Simulator):
+        failed = False
+
+        def AdvanceTo(self, t):  # noqa: N802 - Drake's name.
+            if t > 3.0 and not self.failed:
+                self.failed = True
+                # As a real failed step does, leave the context's time changed.
+                context = self.get_mutable_context()
+                context.SetTime(context.get_time() + 0.01)
+                raise RuntimeError("The SAP solver failed to converge at simulation time = 3")
+            return super().AdvanceTo(t)
+
+    monkeypatch.setattr(run_module, "Simulator", OnceFailingSimulator)
+    scenario = load_rearrangement_scenario(RUN_SCENARIO)
+    result = run_rearrangement(scenario, tmp_path, replay=False, progress=False)
+    assert result.metrics["solver_recoveries"] == [pytest.approx(3.01)]
+    assert result.metrics["success"]
+    assert "put at rest" in (result.folder / "run.log").read_text()
+
+
+def test_lost_pose_packets_delay_planning_until_fresh_poses_arrive(tmp_path):
+    """With most packets lost, the controller waits for poses captured after each push (or
+    plans from the last ones after `max_pose_age`, counted), and still reaches the goal."""
+    scenario = load_rearrangement_scenario(RUN_SCENARIO)
+    scenario.pose_source.dropout_probability = 0.97
+    scenario.execution.max_pose_age = 0.3
+    lossy = run_rearrangement(scenario, tmp_path, replay=False, progress=False).metrics
+    assert lossy["pose_source"]["dropped"] > 0.9 * lossy["pose_source"]["packets"]
+    assert lossy["stale_plans"] >= 1
+    assert lossy["success"]
