@@ -28,6 +28,7 @@ from tqdm import tqdm
 
 from systems.errors import ScenarioError
 from systems.interruption import Interruption
+from systems.scenario_files import dump_scenario
 
 log = logging.getLogger(__name__)
 
@@ -117,6 +118,23 @@ def record_run(folder: Path, scenario_yaml: str, simulate: Callable[[], dict]) -
             log.exception("the run failed; what it wrote so far stays in %s", folder)
             raise
     return metrics
+
+
+def record_simulation(scenario: object, output_root: Path | str, default_name: str,
+                      simulate: Callable[[Path], tuple[Advanced, dict]]) -> RunResult:
+    """Makes the run folder of `scenario` (its `name`, else `default_name`) and records
+    `simulate(folder)` in it (see `record_run`); `simulate` returns how the simulation
+    ended and the metrics."""
+    folder = make_run_folder(output_root, getattr(scenario, "name", "") or default_name)
+    outcome = Advanced()
+
+    def body() -> dict:
+        nonlocal outcome
+        outcome, metrics = simulate(folder)
+        return metrics
+
+    metrics = record_run(folder, dump_scenario(scenario), body)
+    return RunResult(folder, metrics, outcome.signum)
 
 
 def local_meshcat(camera: tuple[float, float, float], target: tuple[float, float, float]

@@ -91,7 +91,7 @@ def load_chain(path: Path, cls: type, seen: tuple[Path, ...] = ()) -> tuple[obje
     node = read_yaml(path, ScenarioError, "scenario file", allow_empty=True)
     if node is not None and not isinstance(node, yaml.MappingNode):
         raise ScenarioError(f"{path}: (top level): expected a mapping of {cls.__name__} fields")
-    base = _base_of(node)
+    base = _base_of(node, path)
     defaults, locator = cls(), FieldLocator(path)
     if base:
         base_path = (path.parent / base).resolve()
@@ -144,14 +144,15 @@ def _is_list(node: yaml.Node | None, field: str) -> bool:
     return False
 
 
-def _base_of(node: yaml.Node | None) -> str:
+def _base_of(node: yaml.Node | None, path: Path) -> str:
     if not isinstance(node, yaml.MappingNode):
         return ""
     for key, value in node.value:
         if key.value == "base":
             if not isinstance(value, yaml.ScalarNode):
-                raise ScenarioError(f"line {key.start_mark.line + 1}: base: expected a file "
-                                    "name")
+                got = "a list" if isinstance(value, yaml.SequenceNode) else "a mapping"
+                raise ScenarioError(f"{path}:{key.start_mark.line + 1}: base: expected a file "
+                                    f"name, got {got}")
             return value.value
     return ""
 

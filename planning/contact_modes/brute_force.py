@@ -70,14 +70,15 @@ def brute_force_modes(rows: ContactRows, bound: float = 1e6) -> ModeLattice:
         trows = tangent[:n][~sep].reshape(-1, d)
         for signs, x in _dfs(zero0, pos0, trows, d, bound):
             tan = np.zeros((n, k), dtype=np.int8)
-            tan[~sep] = np.array(signs, dtype=np.int8).reshape(-1, k)
+            tan[~sep] = np.array(signs, dtype=np.int8).reshape(int(np.sum(~sep)), k)
             zrows = np.vstack([zero0, trows[np.array(signs, dtype=int) == 0]])
             rk = np.linalg.matrix_rank(zrows) if len(zrows) else 0
             out_sep.append(sep)
             out_tan.append(tan)
             out_x.append(x[:-1] / x[-1] if lifted else x)
             out_dim.append(d - rk - lifted)
-    return ModeLattice(np.array(out_sep).reshape(-1, n), np.array(out_tan).reshape(-1, n, k),
+    count = len(out_sep)  # explicit sizes: k may be 0 (no tangent planes)
+    return ModeLattice(np.array(out_sep).reshape(count, n), np.array(out_tan).reshape(count, n, k),
                        np.array(out_x).reshape(-1, d - lifted), np.array(out_dim))
 
 

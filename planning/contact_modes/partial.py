@@ -55,7 +55,8 @@ def _code_keys(sep: np.ndarray, tan: np.ndarray) -> np.ndarray:
     """Sort keys of the codes [sep_i, tan_i1..tan_ik]_i without building them."""
     f, nc, k = tan.shape
     weights = key_weights(nc * (k + 1)).reshape(nc, k + 1, -1)
-    return sep @ weights[:, 0] + tan.reshape(f, -1) @ weights[:, 1:].reshape(nc * k, -1)
+    words = weights.shape[2]  # explicit sizes: k may be 0 (no tangent planes)
+    return sep @ weights[:, 0] + tan.reshape(f, nc * k) @ weights[:, 1:].reshape(nc * k, words)
 
 
 def _local_rows(span: RowSpan, contacts: np.ndarray, n: int, k: int):
@@ -94,7 +95,7 @@ def component_modes(
         signs = np.zeros((arr.signs.shape[0], idx.size), dtype=np.int8)
         signs[:, ~span.zero[idx]] = arr.signs
     sep = signs[:, :nc] > 0
-    tan = signs[:, nc:].reshape(-1, nc, k) * ~sep[:, :, None]
+    tan = signs[:, nc:].reshape(signs.shape[0], nc, k) * ~sep[:, :, None]
     keys, dims = _code_keys(sep, tan), arr.dims
     pick = merge_pieces(keys[sep[:, -1]], dims[sep[:, -1]]) if homog else merge_pieces(keys, dims)
     if homog:

@@ -53,4 +53,4 @@ def ss_modes(
     full = pre.expand_signs(signs[valid])[:, n_s:]
     samples = points[valid] @ (kernel @ pre.basis).T
     dims = fdims[valid] + kernel.shape[1] - dm
-    return full.reshape(-1, int(contacting.sum()), k), samples, dims
+    return full.reshape(full.shape[0], int(contacting.sum()), k), samples, dims

@@ -10,6 +10,11 @@ MAX_ROUNDS = 200
 """Candidate batches tried for one block before the packing restarts."""
 MAX_RESTARTS = 20
 """Restarts before a packing is declared infeasible."""
+MAX_PACKING_FACTOR = 0.45
+"""The densest random packing a problem may ask for: sequential random placement of squares
+jams near 0.55 and takes seconds from about 0.5 (40 squares of 4 in 36 x 36: 6 s; 44: fails
+after 150 s); the thesis' densest, Singulate, is 0.41. `validate_problem` checks it before
+any sampling."""
 
 
 def packing_factor(sizes: np.ndarray, region: np.ndarray) -> float:
@@ -57,10 +62,10 @@ def _place_one(size: np.ndarray, poses: np.ndarray, sizes: np.ndarray, center: n
         c, s = np.abs(np.cos(theta)), np.abs(np.sin(theta))
         half = np.stack([c * size[0] + s * size[1], s * size[0] + c * size[1]], -1) / 2
         xy = center + rng.uniform(-0.5, 0.5, (CANDIDATES, 2)) * (region - 2 * half)
-        for k in range(CANDIDATES):
+        inside = np.all(np.abs(xy - center) <= region / 2 - half, axis=1)
+        for k in np.flatnonzero(inside):  # the candidates in the region, in order
             pose = np.array([xy[k, 0], xy[k, 1], theta[k]])
-            if np.all(np.abs(xy[k] - center) <= region / 2 - half[k]) and not np.any(
-                    overlaps(pose, size, poses, sizes)):
+            if not np.any(overlaps(pose, size, poses, sizes)):
                 return pose
     return None
 

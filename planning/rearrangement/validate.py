@@ -1,7 +1,11 @@
 """Checks of a problem's values beyond their types; each failure is one ValueError line
 "field: expected ..., got ..."."""
 
+import numpy as np
+
+from planning.rearrangement.packing import MAX_PACKING_FACTOR, packing_factor
 from planning.rearrangement.problem import GoalTerm, ObjectGroup, PlannerParams, Problem
+from planning.rearrangement.shapes import overlaps
 
 VELOCITY_SETS = ("com", "nesw", "oct")
 METHODS = ("ils", "egreedy")
@@ -41,6 +45,73 @@ def validate_problem(problem: Problem) -> None:
     _vector(problem.pusher.size, 2, "pusher.size", positive=True)
     _validate_goals(problem)
     _validate_planner(problem.planner)
+    _validate_placement(problem)
+
+
+def _in_bounds(problem: Problem) -> tuple[np.ndarray, np.ndarray]:
+    """(lower, upper) corners of the in-bounds area (inside the out-of-bounds band)."""
+    ws = problem.workspace
+    half = np.array(ws.size, float) / 2 - ws.margin
+    return np.array(ws.center, float) - half, np.array(ws.center, float) + half
+
+
+def _inside(point: list[float], box: tuple[np.ndarray, np.ndarray]) -> bool:
+    return bool(np.all(box[0] <= point[:2]) and np.all(np.asarray(point[:2]) <= box[1]))
+
+
+def _validate_placement(problem: Problem) -> None:
+    """Blocks and goals inside the in-bounds area, explicit poses not overlapping, and an
+    initial state that can be made (a packing within reach, a grid that fits)."""
+    box = _in_bounds(problem)
+    area = box[1] - box[0]
+    where = f"the in-bounds area [{box[0][0]:g}, {box[1][0]:g}] x [{box[0][1]:g}, {box[1][1]:g}]"
+    for i, group in enumerate(problem.objects):
+        _require(group.size[0] <= area[0] and group.size[1] <= area[1], f"objects[{i}].size",
+                 f"a block that fits in {where}", group.size)
+    for i, term in enumerate(problem.goals):
+        for j, goal in enumerate(term.goals):
+            _require(_inside(goal, box), f"goals[{i}].goals[{j}]", f"a goal inside {where}", goal)
+        if term.nearest_to:
+            _require(_inside(term.nearest_to, box), f"goals[{i}].nearest_to",
+                     f"a point inside {where}", term.nearest_to)
+    explicit = [bool(g.poses) for g in problem.objects]
+    if any(explicit) and not all(explicit):
+        i = explicit.index(False)
+        _require(False, f"objects[{i}].poses", "poses for every class or for none (mixing "
+                 "explicit and sampled initial poses is not supported)", [])
+    if all(explicit):
+        _validate_poses(problem, box, where)
+        return
+    sizes = np.array([g.size for g in problem.objects for _ in range(g.count)], float)
+    if problem.initial.kind == "random":
+        factor = packing_factor(sizes, area)
+        _require(factor <= MAX_PACKING_FACTOR, "objects", f"blocks covering at most "
+                 f"{MAX_PACKING_FACTOR:.0%} of {where} (a random packing)",
+                 f"packing factor {factor:.2f}")
+    else:
+        init, largest = problem.initial, float(np.max(sizes))
+        columns = min(init.columns, len(sizes))
+        rows = -(-len(sizes) // init.columns)
+        extent = np.array([columns - 1, rows - 1]) * init.pitch + largest
+        _require(bool(np.all(extent <= area)), "initial.columns",
+                 f"a grid that fits in {where}", f"{columns} x {rows} cells at pitch "
+                 f"{init.pitch:g}")
+
+
+def _validate_poses(problem: Problem, box: tuple[np.ndarray, np.ndarray], where: str) -> None:
+    placed, sizes, names = [], [], []
+    for i, group in enumerate(problem.objects):
+        for j, pose in enumerate(group.poses):
+            field = f"objects[{i}].poses[{j}]"
+            _require(_inside(pose, box), field, f"a block inside {where}", pose)
+            if placed:
+                hit = overlaps(np.array(pose, float), np.array(group.size, float),
+                               np.array(placed), np.array(sizes))
+                _require(not np.any(hit), field, "a block not overlapping the others",
+                         f"{pose}, which overlaps {names[int(np.argmax(hit))]}")
+            placed.append(pose)
+            sizes.append(group.size)
+            names.append(field)
 
 
 def _validate_group(group: ObjectGroup, field: str) -> None:

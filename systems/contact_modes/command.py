@@ -17,7 +17,6 @@ from planning.contact_modes import (
 )
 from systems.contact_modes.replay import write_replay
 from systems.contact_modes.scene_files import load_scene, resolve_scene_path, scene_rows
-from systems.errors import ScenarioError
 from systems.run_folder import check_output_dir
 
 METHODS = ("partial", "zonotope", "brute-force")
@@ -54,17 +53,13 @@ def run(args: argparse.Namespace) -> int:
     built = scene_rows(scene, path, args.tangent_planes)
     seconds["rows"] = time.perf_counter() - t
     rows = built.rows
-    try:
-        t = time.perf_counter()
-        cs = (brute_force_cs_modes(rows) if args.method == "brute-force"
-              else enumerate_cs_modes(rows))
-        seconds["cs_modes"] = time.perf_counter() - t
-        t = time.perf_counter()
-        lattice = brute_force_modes(rows) if args.method == "brute-force" else enumerate_modes(
-            rows, method=args.method)
-        seconds["modes"] = time.perf_counter() - t
-    except ValueError as e:  # rows the enumerators reject
-        raise ScenarioError(f"{path}: {' '.join(str(e).split())}") from None
+    t = time.perf_counter()
+    cs = brute_force_cs_modes(rows) if args.method == "brute-force" else enumerate_cs_modes(rows)
+    seconds["cs_modes"] = time.perf_counter() - t
+    t = time.perf_counter()
+    lattice = brute_force_modes(rows) if args.method == "brute-force" else enumerate_modes(
+        rows, method=args.method)
+    seconds["modes"] = time.perf_counter() - t
     out = {"scene": scene.name, "method": args.method, "dimension": rows.dimension,
            "contacts": rows.n_contacts, "tangent_planes": rows.tangent_planes,
            "cs_modes": len(cs), "modes": len(lattice), "mode_list": lattice.mode_list(),

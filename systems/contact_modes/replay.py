@@ -21,7 +21,8 @@ def write_replay(built: SceneRows, lattice, output_dir: Path, name: str) -> Path
     if built.model is not None:
         diagram, _, context = build_model_scene(*built.model, meshcat=meshcat)
         diagram.ForcedPublish(context)
-    length = 0.25 * max(float(np.ptp(built.points, axis=0).max(initial=0.0)), 1.0)
+    spread = np.ptp(built.points, axis=0) if len(built.points) else np.zeros(3)
+    length = 0.25 * max(float(spread.max()), 1.0)  # a scene with no contacts draws none
     center = built.points.mean(axis=0) if len(built.points) else np.zeros(3)
     meshcat.SetCameraPose(center + 4 * length * np.array([2.0, -3.0, 2.0]), center)
     _add_arrows(meshcat, built.points, length)
@@ -50,7 +51,7 @@ def _draw_mode(meshcat, built: SceneRows, lattice, m: int, length: float) -> Non
 
     vel = built.velocity_maps @ lattice.samples[m]
     norms = np.linalg.norm(vel, axis=1)
-    scale = length / norms.max() if norms.max() > 1e-12 else 0.0
+    scale = length / norms.max() if norms.max(initial=0.0) > 1e-12 else 0.0
     for i, p in enumerate(built.points):
         kind = "separating" if lattice.separating[m, i] else "contacting"
         other = "contacting" if kind == "separating" else "separating"

@@ -32,7 +32,8 @@ from planning.value_checks import NON_NEGATIVE, NON_NEGATIVE_INT, Check, vector
 from systems.errors import ScenarioError
 from systems.models import configure_parser
 from systems.paths import SCENARIOS_DIR
-from systems.yaml_schema import load_checked, read_checked
+from systems.scenario_files import FieldLocator
+from systems.yaml_schema import load_checked, read_checked, read_yaml
 
 SCENES_DIR = SCENARIOS_DIR / "contact_modes"
 
@@ -116,24 +117,58 @@ def load_scene(path: str | Path) -> ModesScene:
     scene = load_checked(path, node, ModesScene, ModesSceneError)
     scene.name = scene.name or path.stem
     _check_kind(scene, path)
+    if scene.contacts:
+        _check_contacts(scene, path)
     return scene
+
+
+def _error(path: Path, field: str, message: str) -> ModesSceneError:
+    """`file:line: field: message`, the line found in the scene file (read again: errors
+    only)."""
+    try:
+        node = read_yaml(path, ModesSceneError, "scene file", allow_empty=True)
+    except ModesSceneError:
+        node = None
+    return ModesSceneError(str(FieldLocator.of(path, node).error(field, message)))
 
 
 def _check_kind(scene: ModesScene, path: Path) -> None:
     kinds = [k for k in ("contacts", "normal_rows", "directives") if getattr(scene, k)]
     if len(kinds) != 1:
         got = ", ".join(kinds) if kinds else "none"
-        raise ModesSceneError(f"{path}: (top level): expected exactly one of contacts, "
-                              f"normal_rows or directives; got {got}")
+        raise _error(path, "(top level)" if not kinds else kinds[-1], f"expected exactly one "
+                     f"of contacts, normal_rows or directives, got {got}")
     if scene.tangent_rows and not scene.normal_rows:
-        raise ModesSceneError(f"{path}: tangent_rows: given without normal_rows")
+        raise _error(path, "tangent_rows", "expected normal_rows with it, got none")
+
+
+def _check_contacts(scene: ModesScene, path: Path) -> None:
+    """The contacts of a `contacts` scene: `dimension` numbers each, nonzero normals."""
+    dim = scene.dimension
+    if dim not in (2, 3):
+        raise _error(path, "dimension", f"expected 2 or 3, got {dim}")
+    for i, c in enumerate(scene.contacts):
+        for name in ("point", "normal"):
+            if len(getattr(c, name)) != dim:
+                raise _error(path, f"contacts[{i}].{name}", f"expected {dim} numbers "
+                             f"(dimension {dim}), got {getattr(c, name)}")
+        if not any(c.normal):
+            raise _error(path, f"contacts[{i}].normal", f"expected a nonzero normal, got "
+                         f"{c.normal}")
+        if c.tangent and (dim == 2 or len(c.tangent) != 3):
+            raise _error(path, f"contacts[{i}].tangent", f"expected 3 numbers (3D only), got "
+                         f"{c.tangent}")
+        if not c.gap >= 0:
+            raise _error(path, f"contacts[{i}].gap", f"expected >= 0, got {c.gap}")
 
 
 def scene_rows(scene: ModesScene, path: Path, tangent_planes: int | None = None) -> SceneRows:
     """The contact rows of a loaded scene (``tangent_planes`` overrides the scene's k)."""
     k = scene.tangent_planes if tangent_planes is None else tangent_planes
     if k < 0:
-        raise ModesSceneError(f"{path}: tangent_planes: expected >= 0, got {k}")
+        if tangent_planes is not None:
+            raise ModesSceneError(f"--tangent-planes: expected an integer >= 0, got {k}")
+        raise _error(path, "tangent_planes", f"expected an integer >= 0, got {k}")
     if scene.contacts:
         return _point_rows(scene, path, k)
     if scene.normal_rows:
@@ -143,17 +178,7 @@ def scene_rows(scene: ModesScene, path: Path, tangent_planes: int | None = None)
 
 def _point_rows(scene: ModesScene, path: Path, k: int) -> SceneRows:
     dim = scene.dimension
-    if dim not in (2, 3):
-        raise ModesSceneError(f"{path}: dimension: expected 2 or 3, got {dim}")
-    for i, c in enumerate(scene.contacts):
-        for name in ("point", "normal"):
-            if len(getattr(c, name)) != dim:
-                raise ModesSceneError(f"{path}: contacts[{i}].{name}: expected {dim} numbers, "
-                                      f"got {len(getattr(c, name))}")
-        if c.tangent and (dim == 2 or len(c.tangent) != 3):
-            raise ModesSceneError(f"{path}: contacts[{i}].tangent: expected 3 numbers (3D only)")
-        if not c.gap >= 0:
-            raise ModesSceneError(f"{path}: contacts[{i}].gap: expected >= 0, got {c.gap}")
+    _check_contacts(scene, path)
     pts = np.array([c.point for c in scene.contacts], float)
     nrm = np.array([c.normal for c in scene.contacts], float)
     tangents = _tangents(scene.contacts, nrm) if dim == 3 else None
@@ -161,7 +186,7 @@ def _point_rows(scene: ModesScene, path: Path, k: int) -> SceneRows:
     try:
         rows = contact_rows_from_points(pts, nrm, tangents, None if dim == 2 else k, dim, gaps)
     except ValueError as e:
-        raise ModesSceneError(f"{path}: contacts: {e}") from None
+        raise _error(path, "contacts", str(e)) from None
     p3 = np.column_stack([pts, np.zeros(len(pts))]) if dim == 2 else pts
     return SceneRows(rows, p3, _rigid_velocity_maps(p3, dim))
 
@@ -202,14 +227,15 @@ def _raw_rows(scene: ModesScene, path: Path, k_override: int | None) -> SceneRow
         tangent = (np.array(scene.tangent_rows, dtype=float) if scene.tangent_rows
                    else np.zeros((n, 0, normal.shape[1] if normal.ndim == 2 else 0)))
     except ValueError:
-        raise ModesSceneError(f"{path}: normal_rows/tangent_rows: rows of unequal length") from None
+        raise _error(path, "normal_rows", "expected rows of equal length (and tangent_rows "
+                     "of k rows each), got rows of unequal length") from None
     if k_override is not None and tangent.ndim == 3 and tangent.shape[1] != k_override:
-        raise ModesSceneError(f"{path}: tangent_rows: --tangent-planes {k_override} does not "
-                              f"match the file's {tangent.shape[1]} tangent rows per contact")
+        raise ModesSceneError(f"--tangent-planes: expected the scene's {tangent.shape[1]} "
+                              f"tangent rows per contact ({path}), got {k_override}")
     try:
         rows = ContactRows(normal, tangent, np.array(scene.gaps, float) if scene.gaps else None)
     except ValueError as e:
-        raise ModesSceneError(f"{path}: normal_rows/tangent_rows/gaps: {e}") from None
+        raise _error(path, "normal_rows", str(e)) from None
     points = np.column_stack([1.5 * np.arange(n), np.zeros(n), np.zeros(n)])
     maps = np.zeros((n, 3, rows.dimension))  # Drawn as (T_1 x, T_2 x, N x) at a row of points.
     maps[:, 2] = rows.normal
@@ -227,7 +253,7 @@ def build_model_scene(scene: ModesScene, path: Path, meshcat=None):
         ProcessModelDirectives(ModelDirectives(directives=directives), plant, parser)
         plant.Finalize()
     except Exception as e:  # noqa: BLE001 - Drake's parser raises RuntimeError.
-        raise ModesSceneError(f"{path}: directives: {' '.join(str(e).split())}") from None
+        raise _error(path, "directives", " ".join(str(e).split())) from None
     if meshcat is not None:
         from pydrake.visualization import AddDefaultVisualization
 
@@ -237,7 +263,8 @@ def build_model_scene(scene: ModesScene, path: Path, meshcat=None):
     plant_context = plant.GetMyMutableContextFromRoot(context)
     for name in scene.locked_joints:
         if not plant.HasJointNamed(name):
-            raise ModesSceneError(f"{path}: locked_joints: no joint named '{name}'")
+            field = f"locked_joints[{scene.locked_joints.index(name)}]"
+            raise _error(path, field, f"expected a joint of the models, got '{name}'")
         plant.GetJointByName(name).Lock(plant_context)
     return diagram, plant, context
 
@@ -251,7 +278,8 @@ def _resolved(directive: ModelDirective, path: Path, i: int) -> ModelDirective:
         file = Path(item.file.removeprefix("file://"))
         file = file if file.is_absolute() else (path.parent / file).resolve()
         if not file.is_file():
-            raise ModesSceneError(f"{path}: directives[{i}].{kind}.file: no such file '{file}'")
+            raise _error(path, f"directives[{i}].{kind}.file", f"expected a model file, got "
+                         f"'{item.file}' (no such file {file})")
         item.file = f"file://{file}"
     return directive
 
@@ -262,7 +290,7 @@ def _model_rows(scene: ModesScene, path: Path, k: int) -> SceneRows:
     try:
         found = contact_rows_from_plant(plant, plant_context, k, scene.margin)
     except ValueError as e:
-        raise ModesSceneError(f"{path}: directives: {e}") from None
+        raise _error(path, "directives", str(e)) from None
     return SceneRows(found.rows, _contact_points(found.contacts),
                      _model_velocity_maps(plant, plant_context, found.contacts),
                      (scene, path))

@@ -32,7 +32,6 @@ from systems.pulling.plots import plot_bounds, plot_pull
 from systems.pulling.scenario import PullingScenario
 from systems.pulling.support_pads import bottom_face
 from systems.run_folder import RunResult
-from systems.scenario_files import dump_scenario
 
 log = logging.getLogger(__name__)
 
@@ -73,17 +72,10 @@ def run_scenario(
         meshcat = local_meshcat()
     wall_start = time.perf_counter()
     built = build_pulling_diagram(scenario, meshcat if replay else None, contact_models)
-    folder = run_folder.make_run_folder(output_root, scenario.name or "scenario")
-    outcome = run_folder.Advanced()
-
-    def simulate() -> dict:
-        nonlocal outcome
-        outcome, metrics = _simulate(scenario, built, folder, meshcat if replay else None,
-                                     progress, interruption, wall_start)
-        return metrics
-
-    metrics = run_folder.record_run(folder, dump_scenario(scenario), simulate)
-    return RunResult(folder, metrics, outcome.signum)
+    return run_folder.record_simulation(
+        scenario, output_root, "scenario",
+        lambda folder: _simulate(scenario, built, folder, meshcat if replay else None,
+                                 progress, interruption, wall_start))
 
 
 def _simulate(scenario: PullingScenario, built: PullingDiagram, folder: Path,

@@ -8,6 +8,7 @@ from planning.rearrangement.problem import Problem
 from planning.rearrangement.validate import validate_problem
 from systems.errors import ScenarioError
 from systems.paths import SCENARIOS_DIR
+from systems.scenario_files import FieldLocator
 from systems.yaml_schema import load_checked, read_checked
 
 PROBLEMS_DIR = SCENARIOS_DIR / "rearrangement"
@@ -37,5 +38,5 @@ def load_problem(name: str | Path) -> Problem:
     try:
         validate_problem(problem)
     except ValueError as e:
-        raise ProblemError(f"{path}: {e}") from None
+        raise ProblemError(str(FieldLocator.of(path, node).error_from(str(e)))) from None
     return problem

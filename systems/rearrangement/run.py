@@ -32,7 +32,6 @@ from systems.rearrangement.plots import plot_arrangement, plot_cost
 from systems.rearrangement.problem_files import load_problem
 from systems.rearrangement.scenario import RearrangementScenario
 from systems.run_folder import RunResult
-from systems.scenario_files import dump_scenario
 
 log = logging.getLogger(__name__)
 
@@ -56,17 +55,10 @@ def run_rearrangement(scenario: RearrangementScenario, output_root: Path | str =
     if replay and meshcat is None:
         meshcat = _meshcat(instance, scenario.length_unit)
     built = build_rearrangement_diagram(scenario, instance, meshcat if replay else None)
-    folder = run_folder.make_run_folder(output_root, scenario.name or "rearrangement")
-    outcome = run_folder.Advanced()
-
-    def simulate() -> dict:
-        nonlocal outcome
-        outcome, metrics = _simulate(scenario, built, folder, meshcat if replay else None,
-                                     progress, interruption, wall_start)
-        return metrics
-
-    metrics = run_folder.record_run(folder, dump_scenario(scenario), simulate)
-    return RunResult(folder, metrics, outcome.signum)
+    return run_folder.record_simulation(
+        scenario, output_root, "rearrangement",
+        lambda folder: _simulate(scenario, built, folder, meshcat if replay else None,
+                                 progress, interruption, wall_start))
 
 
 def _meshcat(instance, unit: float) -> Meshcat:

@@ -197,25 +197,19 @@ def read_rearrangement_scenario(path: str | Path
 
 
 def _check(scenario: RearrangementScenario, locator: FieldLocator) -> None:
-    e = scenario.execution
-    positive = {"length_unit": scenario.length_unit, "blocks.density": scenario.blocks.density,
-                "execution.push_speed": e.push_speed, "execution.travel_speed": e.travel_speed,
-                "execution.vertical_speed": e.vertical_speed,
-                "execution.touch_speed": e.touch_speed, "execution.yaw_speed": e.yaw_speed,
-                "execution.control_period": e.control_period,
-                "execution.top_contact_threshold": e.top_contact_threshold,
-                "simulation_duration": scenario.simulation_duration}
-    if isinstance(scenario.pusher_driver, SimGantryDriver):
-        d = scenario.pusher_driver
-        positive.update({f"pusher_driver.{f.name}": getattr(d, f.name)
-                         for f in dc.fields(d) if f.type is float})
-    for field, value in positive.items():
-        if not value > 0:
-            raise locator.error(field, f"expected a positive number, got {value}")
-    if e.method not in ("", "ils", "egreedy"):
-        raise locator.error("execution.method", f"expected 'ils' or 'egreedy', "
-                            f"got '{e.method}'")
-    if e.band_margin < 0:
-        raise locator.error("execution.band_margin", "expected a length >= 0")
-    if e.method == "ils" and not e.replan_time_limit > 0:
-        raise locator.error("execution.replan_time_limit", "expected a positive number")
+    """What the schema's per-field checks cannot see: the problem file is valid (its own
+    errors name it), its initial state for `trial` can be made, and the tracked bodies."""
+    from planning.rearrangement.instance import make_instance
+    from systems.rearrangement.problem_files import load_problem
+
+    problem = load_problem(scenario.problem)
+    try:
+        instance = make_instance(problem, scenario.trial)
+    except ValueError as e:
+        raise locator.error("trial", f"expected a trial whose initial state can be made, got "
+                            f"{scenario.trial} ({e})") from None
+    blocks = [f"block_{i}" for i in range(instance.num_objects)]
+    bodies = scenario.pose_source.bodies
+    if bodies and sorted(bodies) != sorted(blocks):
+        raise locator.error("pose_source.bodies", f"expected [] (every block) or all of "
+                            f"{blocks[0]} ... {blocks[-1]}, got {bodies}")

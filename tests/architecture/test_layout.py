@@ -71,9 +71,10 @@ def test_shared_modules_import_no_capability():
                 f"systems/{path.name} imports {module}")
 
 
-def test_hardware_knows_no_systems_or_planning():
+def test_hardware_knows_no_systems():
+    """Devices sit below the Systems that use them (they may use planning's pure helpers)."""
     for path in sources("hardware"):
-        assert not any(m.startswith(("systems", "planning")) for m in imports_of(path)), path
+        assert not any(m.startswith("systems") for m in imports_of(path)), path
 
 
 def test_every_capability_has_its_room():

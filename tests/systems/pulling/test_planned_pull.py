@@ -48,7 +48,7 @@ def test_planned_pull_writes_its_plots(planned_run):
 def test_plans_leaving_the_workspace_are_discarded(write_scenario, tmp_path, capsys):
     path = write_scenario(
         "base: {default}\ntask: !PlannedPull\n  goal: [0.5, 0.14, 60.0]\n  holes: [hole_0]\n"
-        "  deviations: 61\n  workspace: [0.0, 0.1, 0.0, 0.1]\n"
+        "  deviations: 61\n  workspace: [0.495, 0.505, 0.0, 0.2]\n"
     )
     assert main(["run", str(path), "--output-dir", str(tmp_path), "--no-replay", "--quiet"]) == 0
     summary = json.loads(capsys.readouterr().out)

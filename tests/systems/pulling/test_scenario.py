@@ -114,17 +114,17 @@ def test_bad_scenario_exits_2_with_one_line(write_scenario, capsys, text, field,
 
 
 BUILD_ERRORS = [
-    ("task:\n  body: cube\n", "task.body", "not tracked by the pose source"),
-    ("task:\n  hole: hole_9\n", "task.hole", "no frame named 'hole_9'"),
+    ("task:\n  body: cube\n", "task.body", "expected a body of the plant, got 'cube'"),
+    ("task:\n  hole: hole_9\n", "task.hole", "got 'hole_9'"),
     ("task:\n  speed: 0.0\n", "task.speed", "expected a positive number"),
-    ("task:\n  goal: [1.0]\n", "task.goal", "expected [x, y, yaw_deg]"),
-    ("task: !PlannedPull {goal: []}\n", "task.goal", "a planned pull needs [x, y, yaw_deg]"),
-    ("task: !PlannedPull {goal: [0.5, 0.1, 0], holes: [hole_0, nope]}\n", "task.hole",
-     "no frame named 'nope'"),
+    ("task:\n  goal: [1.0]\n", "task.goal", "expected a list of 0 or 3 numbers"),
+    ("task: !PlannedPull {goal: []}\n", "task.goal", "expected a list of 3 numbers"),
+    ("task: !PlannedPull {goal: [0.5, 0.1, 0], holes: [hole_0, nope]}\n", "task.holes[1]",
+     "got 'nope'"),
     ("task: !Push {}\n", "task", "expected one of: !StraightPull, !PlannedPull"),
     ("pose_source:\n  bodies: [rectangle, ghost]\n", "pose_source.bodies[1]",
-     "no body named 'ghost'"),
-    ("arm_driver:\n  model_name: kuka\n", "arm_driver.model_name", "no model named 'kuka'"),
+     "expected a body of the plant, got 'ghost'"),
+    ("arm_driver:\n  model_name: kuka\n", "arm_driver.model_name", "got 'kuka'"),
 ]
 
 
