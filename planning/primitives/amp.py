@@ -72,3 +72,11 @@ def autogenerate(system: ContactSystem, target, algorithm: str = "adjacent",
                  solver: str = "osqp") -> AmpResult:
     """One-shot `AmpPlanner(system, solver).plan(target, algorithm)`."""
     return AmpPlanner(system, solver).plan(target, algorithm)
+
+
+def mode_targets(lattice: ModeLattice) -> np.ndarray:
+    """One target per mode: its interior sample twist scaled to unit norm in [v; w] (section
+    5.6.1); the sample of Zero(L) is V = 0 and stays 0 (the 'hold still' target)."""
+    x = np.asarray(lattice.samples, float)
+    norm = np.linalg.norm(x, axis=1, keepdims=True)
+    return np.where(norm > 1e-12, x / np.where(norm > 1e-12, norm, 1.0), 0.0)

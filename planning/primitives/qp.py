@@ -30,7 +30,7 @@ from planning.primitives.system import ContactSystem
 
 SOLVERS = ("osqp", "clarabel")
 REALIZED_TOL = 1e-7  # sign threshold of the realised mode
-FORCE_EPS = 1e-6  # force regularisation (moves only lambda: the blocks are decoupled)
+FORCE_EPS = 1e-3  # force regularisation (moves only lambda: the blocks are decoupled)
 
 
 @dataclass(frozen=True)
@@ -72,8 +72,8 @@ def solver_options(solver: str) -> tuple[object, SolverOptions]:
     opts = SolverOptions()
     if solver == "osqp":
         s = OsqpSolver()
-        for key, val in (("eps_abs", 1e-8), ("eps_rel", 1e-8), ("polishing", 1),
-                         ("max_iter", 20000), ("verbose", 0)):
+        for key, val in (("eps_abs", 1e-6), ("eps_rel", 1e-6), ("polishing", 1),
+                         ("max_iter", 1000), ("verbose", 0)):
             opts.SetOption(s.solver_id(), key, val)
         return s, opts
     if solver == "clarabel":
@@ -93,6 +93,10 @@ class ModeQP:
         self.n_d = 2 * self.k
         self.eps = eps
         self.solver, self.options = solver_options(solver)
+        # OSQP cannot always certify infeasibility of degenerate modes within max_iter: such
+        # modes are re-solved by Clarabel (interior point, with certificates).
+        self.fallback = solver_options("clarabel") if solver == "osqp" else None
+        self.fallback_count = 0
         self._build()
         self._cache: dict[int, tuple] = {}
         self._lattice: ModeLattice | None = None
@@ -157,6 +161,10 @@ class ModeQP:
         self.vel.evaluator().set_bounds(lo, hi)
         self.box.evaluator().set_bounds(np.zeros(len(ub)), ub)
         result = self.solver.Solve(self.prog, None, self.options)
+        if not result.is_success() and self.fallback is not None and (
+                result.get_solution_result() != SolutionResult.kInfeasibleConstraints):
+            self.fallback_count += 1
+            result = self.fallback[0].Solve(self.prog, None, self.fallback[1])
         return self._primitive(list(tokens), result, time.perf_counter() - t0)
 
     def solve_index(self, lattice: ModeLattice, m: int) -> Primitive:

@@ -70,7 +70,11 @@ class SearchResult:
 
     @property
     def best(self) -> Primitive | None:
-        return self.primitives[0] if self.primitives else None
+        """The cheapest proper primitive (realised mode = mode), else the cheapest one. An
+        improper optimum lies on a sub-face with the forces of the mode's law: the infimum of
+        the mode's proper primitives, which its own sub-face may not support."""
+        proper = [p for p in self.primitives if p.proper]
+        return proper[0] if proper else (self.primitives[0] if self.primitives else None)
 
     @property
     def best_cost(self) -> float:
