@@ -35,6 +35,14 @@ class AmpResult:
     def best(self) -> Primitive | None:
         return self.search.best
 
+    @property
+    def primitives(self) -> list[Primitive]:
+        return self.search.primitives
+
+    @property
+    def qp_count(self) -> int:
+        return self.search.qp_count
+
     def to_dict(self) -> dict:
         best = self.best
         return {"dimension": 3, "contacts": self.contacts, "modes": self.modes,

@@ -72,7 +72,7 @@ def solver_options(solver: str) -> tuple[object, SolverOptions]:
     opts = SolverOptions()
     if solver == "osqp":
         s = OsqpSolver()
-        for key, val in (("eps_abs", 1e-6), ("eps_rel", 1e-6), ("polishing", 1),
+        for key, val in (("eps_abs", 1e-8), ("eps_rel", 1e-8), ("polishing", 1),
                          ("max_iter", 1000), ("verbose", 0)):
             opts.SetOption(s.solver_id(), key, val)
         return s, opts

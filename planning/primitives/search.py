@@ -67,6 +67,7 @@ class SearchResult:
     solved: dict[int, Primitive] = field(default_factory=dict)
     qp_count: int = 0
     seconds: float = 0.0
+    path: list[int] = field(default_factory=list)  # modes visited by Algorithm 9
 
     @property
     def best(self) -> Primitive | None:
@@ -141,7 +142,7 @@ def adjacent_mode(qp: ModeQP, graph: LatticeGraph, target: np.ndarray) -> Search
     t0 = time.perf_counter()
     qp.set_target(target)
     solve = _Solver(qp, graph)
-    u = graph.zero
+    u, path = graph.zero, [graph.zero]
     while True:
         cost_u = solve(u).velocity_cost
         best, key_best = None, None
@@ -156,7 +157,10 @@ def adjacent_mode(qp: ModeQP, graph: LatticeGraph, target: np.ndarray) -> Search
         if best is None:
             break
         u = best
-    return _result("adjacent", solve, time.perf_counter() - t0)
+        path.append(u)
+    result = _result("adjacent", solve, time.perf_counter() - t0)
+    result.path = path
+    return result
 
 
 def _result(name: str, solve: _Solver, seconds: float) -> SearchResult:
@@ -171,10 +175,10 @@ def ordered(prims: list[Primitive], tol: float = 1e-6) -> list[Primitive]:
                             p.objective))
     out: list[Primitive] = []
     for p in opt:
-        if not any(q.realized_mode == p.realized_mode
-                   and np.allclose(q.object_velocity, p.object_velocity, atol=tol)
-                   for q in out):
+        same = [i for i, q in enumerate(out) if q.realized_mode == p.realized_mode
+                and np.allclose(q.object_velocity, p.object_velocity, atol=tol)]
+        if not same:
             out.append(p)
+        elif p.proper and not out[same[0]].proper:
+            out[same[0]] = p  # the realised mode's own primitive represents the solution
     return out
-
-

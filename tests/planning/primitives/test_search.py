@@ -1,0 +1,87 @@
+"""Algorithms 8 and 9 against a brute force over all modes; OSQP against Clarabel."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from planning.primitives import AmpPlanner, ModeQP, mode_targets
+from planning.primitives.cases3d import case
+
+
+@pytest.fixture(scope="module")
+def box1_point_z():
+    planner = AmpPlanner(case("box1_point_z"))
+    brute = ModeQP(planner.system)  # a separate program
+    return planner, brute
+
+
+def _brute(brute: ModeQP, lattice, target) -> list:
+    brute.set_target(target)
+    return [brute.solve(lattice.tokens(m)) for m in range(len(lattice))]
+
+
+def test_full_and_adjacent_against_brute_force(box1_point_z):
+    planner, brute = box1_point_z
+    targets = mode_targets(planner.lattice)[::12]
+    for target in targets:
+        every = _brute(brute, planner.lattice, target)
+        best_proper = min(p.velocity_cost for p in every if p.proper)
+        full = planner.plan(target, "full")
+        assert full.best.velocity_cost == pytest.approx(best_proper, abs=1e-6)
+        adjacent = planner.plan(target, "adjacent")
+        a = adjacent.best
+        assert a.velocity_cost >= best_proper - 1e-6
+        u = planner.lattice.index(a.mode)
+        assert a.velocity_cost == pytest.approx(every[u].velocity_cost, abs=1e-6)
+        assert adjacent.qp_count < full.qp_count
+        # Every mode either algorithm solved has the brute-force status and cost.
+        for m, prim in adjacent.search.solved.items():
+            assert prim.status == every[m].status
+            if prim.status == "optimal":
+                assert prim.velocity_cost == pytest.approx(every[m].velocity_cost, abs=1e-6)
+
+
+def test_adjacent_stops_at_a_local_optimum(box1_point_z):
+    """Algorithm 9's final mode: no immediate super-face is feasible with a cost <= its own."""
+    planner, _ = box1_point_z
+    for target in mode_targets(planner.lattice)[::20]:
+        result = planner.plan(target, "adjacent").search
+        costs = {m: p.velocity_cost for m, p in result.solved.items()}
+        last = result.path[-1]
+        steps = zip(result.path[:-1], result.path[1:], strict=True)
+        assert all(costs[b] <= costs[a] + 1e-9 for a, b in steps)
+        for v in planner.graph.supers[last]:
+            assert costs[int(v)] > costs[last] - 1e-9 or not np.isfinite(costs[int(v)])
+
+
+def test_full_mode_solves_or_prunes_every_mode(box1_point_z):
+    planner, brute = box1_point_z
+    target = np.array([-0.6, 0.0, 0.0, 0.0, -0.8, 0.0])
+    full = planner.plan(target, "full").search
+    assert sorted(full.solved) == list(range(len(planner.lattice)))
+    every = _brute(brute, planner.lattice, target)
+    for m, prim in full.solved.items():
+        assert prim.status == every[m].status  # pruned modes really are infeasible
+
+
+@pytest.mark.parametrize("name", ["box1_point_x", "box2_palm_z"])
+def test_osqp_and_clarabel_agree(name):
+    system = case(name)
+    osqp, clarabel = ModeQP(system, "osqp"), ModeQP(system, "clarabel")
+    planner = AmpPlanner(system)
+    target = mode_targets(planner.lattice)[7]
+    osqp.set_target(target)
+    clarabel.set_target(target)
+    failed = 0
+    for m in range(0, len(planner.lattice), 3):
+        tokens = planner.lattice.tokens(m)
+        a, b = osqp.solve(tokens), clarabel.solve(tokens)
+        if b.status == "failed":  # Clarabel numerical errors on a few degenerate palm modes
+            failed += 1
+            continue
+        assert a.status == b.status, tokens
+        if a.status == "optimal":
+            assert a.velocity_cost == pytest.approx(b.velocity_cost, abs=1e-6)
+            np.testing.assert_allclose(a.object_velocity, b.object_velocity, atol=1e-4)
+    assert failed <= len(planner.lattice) // 30
