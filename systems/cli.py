@@ -20,6 +20,7 @@ from systems.interruption import Interrupted, Interruption, exit_code
 COMMANDS = {
     "run": "systems.run_command",
     "modes": "systems.contact_modes.command",
+    "amp": "systems.primitives.command",
     "rearrange": "systems.rearrangement.command",
     "bench": "systems.bench_command",
 }
