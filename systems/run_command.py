@@ -1,7 +1,8 @@
 """`primitives run [SCENARIO]`: simulate a scenario and write its run folder.
 
-The kind of scenario is told by its fields: one with `problem:` (or whose base has one) is
-a closed-loop rearrangement scenario (`systems.rearrangement`), any other a pulling scenario
+The kind of scenario is told by its fields: one with `primitive_task:` (or whose base has
+one) is a primitives scenario (`systems.primitives`), one with `problem:` a closed-loop
+rearrangement scenario (`systems.rearrangement`), any other a pulling scenario
 (`systems.pulling`). Each kind is loaded and checked before anything is built.
 """
 
@@ -24,6 +25,7 @@ DESCRIPTION = ("Simulate a scenario (a YAML file; see scenarios/ and the README)
                "Exits with 2 and a one-line message when the scenario is malformed, with 130 "
                "or 143 after writing the run so far when interrupted (SIGINT, SIGTERM).")
 SUMMARY_FIELDS = ("simulated_time", "wall_time", "task", "success", "objects_at_goal",
+                  "travel_xy", "peak_tilt_deg", "final_tilt_deg", "solves",
                   "fraction_at_goal", "pushes", "top_contacts", "stop_reason")
 
 
@@ -44,6 +46,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def load(path: Path):
     """(scenario, run function) for the scenario file `path`, checked."""
     # Drake systems load only when needed.
+    if has_field(path, "primitive_task"):
+        from systems.primitives.run import run_primitives
+        from systems.primitives.scenario import load_primitives_scenario
+
+        return load_primitives_scenario(path), run_primitives
     if has_field(path, "problem"):
         from systems.rearrangement.run import run_rearrangement
         from systems.rearrangement.scenario import load_rearrangement_scenario
