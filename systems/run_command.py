@@ -9,6 +9,7 @@ rearrangement scenario (`systems.rearrangement`), any other a pulling scenario
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import math
 from pathlib import Path
@@ -43,23 +44,29 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
+KINDS = (
+    # (marker field, loader "module:function", runner "module:function"); the first kind
+    # whose marker the file (or its base chain) sets wins; None marks the default kind.
+    ("primitive_task", "systems.primitives.scenario:load_primitives_scenario",
+     "systems.primitives.run:run_primitives"),
+    ("problem", "systems.rearrangement.scenario:load_rearrangement_scenario",
+     "systems.rearrangement.run:run_rearrangement"),
+    (None, "systems.pulling.scenario:load_scenario", "systems.pulling.run:run_scenario"),
+)
+"""The kinds of scenario `primitives run` knows."""
+
+
+def _function(name: str):
+    module, _, function = name.partition(":")
+    return getattr(importlib.import_module(module), function)  # Drake loads only when needed
+
+
 def load(path: Path):
     """(scenario, run function) for the scenario file `path`, checked."""
-    # Drake systems load only when needed.
-    if has_field(path, "primitive_task"):
-        from systems.primitives.run import run_primitives
-        from systems.primitives.scenario import load_primitives_scenario
-
-        return load_primitives_scenario(path), run_primitives
-    if has_field(path, "problem"):
-        from systems.rearrangement.run import run_rearrangement
-        from systems.rearrangement.scenario import load_rearrangement_scenario
-
-        return load_rearrangement_scenario(path), run_rearrangement
-    from systems.pulling.run import run_scenario
-    from systems.pulling.scenario import load_scenario
-
-    return load_scenario(path), run_scenario
+    for marker, loader, runner in KINDS:
+        if marker is None or has_field(path, marker):
+            return _function(loader)(path), _function(runner)
+    raise AssertionError("KINDS has no default kind")
 
 
 def run(args: argparse.Namespace) -> int:

@@ -23,14 +23,21 @@ from planning.rearrangement.problem import Problem
 from systems.cli import main
 from systems.contact_modes.scene_files import ModesScene, load_scene, scene_rows
 from systems.paths import SCENARIOS_DIR
-from systems.pulling.scenario import PullingScenario, load_scenario
-from systems.rearrangement.scenario import RearrangementScenario, load_rearrangement_scenario
+from systems.primitives.scenario import PrimitivesScenario
+from systems.primitives.scene_files import PrimitivesScene
+from systems.pulling.scenario import PullingScenario
+from systems.rearrangement.scenario import RearrangementScenario
 from systems.scenario_files import dump_scenario, has_field
 from systems.yaml_schema import field_checks, schema_fields
 
 SCENARIOS = sorted(SCENARIOS_DIR.glob("*.yaml"))
 PROBLEMS = sorted((SCENARIOS_DIR / "rearrangement").glob("*.yaml"))
 SCENES = sorted((SCENARIOS_DIR / "contact_modes").glob("*.yaml"))
+# Chapter 5: run scenarios (with `primitive_task:`) and the `primitives amp` scenes.
+PRIMITIVE_RUNS = sorted(p for p in (SCENARIOS_DIR / "primitives").glob("*.yaml")
+                        if has_field(p, "primitive_task"))
+AMP_SCENES = sorted(p for p in (SCENARIOS_DIR / "primitives").glob("*.yaml")
+                    if not has_field(p, "primitive_task"))
 LINE = re.compile(r"^error: \S+:\d+: ")  # error: file:line: ...
 
 
@@ -40,6 +47,8 @@ def _argv(kind: str, path: Path, out: Path) -> list[str]:
                 "--duration", "0.01"]
     if kind == "problem":
         return ["rearrange", str(path), "--time-limit", "0.5"]
+    if kind == "amp-scene":
+        return ["amp", str(path), "--target", "-1", "0", "0", "0", "0", "0"]
     return ["modes", str(path)]
 
 
@@ -235,13 +244,15 @@ def test_show_on_a_scene_without_contacts(tmp_path, capsys):
 
 # --- Shipped files load, and their dumps load back ----------------------------------------
 
-@pytest.mark.parametrize("path", SCENARIOS, ids=[p.stem for p in SCENARIOS])
+@pytest.mark.parametrize("path", SCENARIOS + PRIMITIVE_RUNS,
+                         ids=[p.stem for p in SCENARIOS + PRIMITIVE_RUNS])
 def test_shipped_scenario_and_its_dump_load(tmp_path, path):
-    load = load_rearrangement_scenario if has_field(path, "problem") else load_scenario
-    scenario = load(path)
-    dumped = tmp_path / "scenario.yaml"
+    from systems.run_command import load
+
+    scenario = load(path)[0]
+    dumped = tmp_path / path.name
     dumped.write_text(dump_scenario(scenario))  # what a run folder stores
-    assert dump_scenario(load(dumped)) == dump_scenario(scenario)
+    assert dump_scenario(load(dumped)[0]) == dump_scenario(scenario)
 
 
 def test_shipped_problems_and_scenes_load():
@@ -365,6 +376,8 @@ def _cases() -> list[tuple[str, Path, type]]:
               else PullingScenario) for p in SCENARIOS]
     files += [("problem", p, Problem) for p in PROBLEMS]
     files += [("scene", p, ModesScene) for p in SCENES]
+    files += [("scenario", p, PrimitivesScenario) for p in PRIMITIVE_RUNS]
+    files += [("amp-scene", p, PrimitivesScene) for p in AMP_SCENES]
     return files
 
 
@@ -416,7 +429,8 @@ def _mutated(path: Path, field_path: list, value: str, folder: Path) -> Path:
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(data=st.data())
 def test_mutated_shipped_file_exits_2_with_one_line(capsys, data):
-    group = data.draw(st.sampled_from(["scenario", "problem", "scene"]), label="kind")
+    group = data.draw(st.sampled_from(["scenario", "problem", "scene", "amp-scene"]),
+                      label="kind")
     kind, path, _ = data.draw(st.sampled_from([f for f in FILES if f[0] == group]),
                               label="file")
     field_path, field, (mutation, value) = data.draw(st.sampled_from(MUTATIONS[path]),
@@ -438,7 +452,7 @@ def test_property_examples_covered_every_kind():
     its files have."""
     if not SEEN:
         pytest.skip("the property test did not run")
-    assert {k for k, _ in SEEN} == {"scenario", "problem", "scene"}
+    assert {k for k, _ in SEEN} == {"scenario", "problem", "scene", "amp-scene"}
     assert {m for _, m in SEEN} == {"wrong type", "nan", "inf", "negative", "zero",
                                     "unknown name"}
 
@@ -446,15 +460,19 @@ def test_property_examples_covered_every_kind():
 def test_dataclass_checks_name_real_fields():
     """Every `__checks__` entry names a field of its class (a typo would check nothing)."""
     import hardware.arm_driver
+    import hardware.finger_driver
     import hardware.pose_source
     import hardware.pusher_driver
     import planning.rearrangement.problem as problem
     import systems.contact_modes.scene_files as scenes
+    import systems.primitives.scenario as primitives
+    import systems.primitives.scene_files as amp_scenes
     import systems.pulling.scenario as pulling
     import systems.rearrangement.scenario as rearrangement
 
-    modules = [hardware.arm_driver, hardware.pose_source, hardware.pusher_driver, problem,
-               scenes, pulling, rearrangement]
+    modules = [hardware.arm_driver, hardware.finger_driver, hardware.pose_source,
+               hardware.pusher_driver, problem, scenes, pulling, rearrangement, primitives,
+               amp_scenes]
     seen = 0
     for module in modules:
         for cls in vars(module).values():
