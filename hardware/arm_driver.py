@@ -18,6 +18,7 @@ from pydrake.systems.primitives import (
     StateInterpolatorWithDiscreteDerivative,
 )
 
+from hardware.egm.driver import EgmAbbDriver
 from planning.value_checks import POSITIVE
 
 ARM_PORT_PREFIX = "abb"
@@ -51,7 +52,7 @@ class SimAbbDriver:
         return _add_sim_arm(self, builder, plant)
 
 
-ArmDriverConfig = SimAbbDriver
+ArmDriverConfig = SimAbbDriver | EgmAbbDriver
 """The arm-driver implementations a scenario can name (a real one joins this union). Each
 has `prepare(plant)` (before Finalize) and `add_to(builder, plant) -> ArmPorts`."""
 

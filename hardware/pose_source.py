@@ -22,6 +22,7 @@ from pydrake.systems.framework import (
     State,
 )
 
+from hardware.natnet.client import NatNetOptiTrack
 from planning.value_checks import NON_NEGATIVE, POSITIVE, PROBABILITY, SEED
 
 
@@ -77,7 +78,7 @@ class SimOptiTrack:
         return source
 
 
-PoseSourceConfig = SimOptiTrack
+PoseSourceConfig = SimOptiTrack | NatNetOptiTrack
 """The pose-source implementations a scenario can name (a real one joins this union). Each
 has `add_to(builder, plant, bodies, random_seed)`, returning a system with one
 `<body>.pose_measured` output per body and `packet_counts(context)`."""

@@ -14,6 +14,7 @@ import importlib
 import logging
 import sys
 
+from hardware.device_errors import DeviceError
 from systems.errors import EXIT_BAD_INPUT, EXIT_INTERNAL_ERROR, ScenarioError
 from systems.interruption import Interrupted, Interruption, exit_code
 
@@ -22,6 +23,7 @@ COMMANDS = {
     "modes": "systems.contact_modes.command",
     "rearrange": "systems.rearrangement.command",
     "bench": "systems.bench_command",
+    "emulate": "systems.emulate_command",
 }
 """Subcommand name -> its module."""
 
@@ -72,7 +74,7 @@ def main(argv: list[str] | None = None) -> int:
         with Interruption() as interruption:
             args.interruption = interruption
             return args.module.run(args)
-    except ScenarioError as e:
+    except (ScenarioError, DeviceError) as e:
         print(f"error: {' '.join(str(e).split())}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except Interrupted as e:

@@ -25,6 +25,7 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from hardware.pose_source import planar_pose
 from planning.pulling.planner import ContactModel
 from systems import run_folder
+from systems.devices import close_devices, device_status, device_stop_reason
 from systems.interruption import Interruption
 from systems.pulling.controller import CartesianPlan, NoPath
 from systems.pulling.diagram import TIP_FRAME, PullingDiagram, build_pulling_diagram
@@ -82,7 +83,10 @@ def run_scenario(
                                      progress, interruption, wall_start)
         return metrics
 
-    metrics = run_folder.record_run(folder, dump_scenario(scenario), simulate)
+    try:
+        metrics = run_folder.record_run(folder, dump_scenario(scenario), simulate)
+    finally:
+        close_devices(built.station.diagram)
     return RunResult(folder, metrics, outcome.signum)
 
 
@@ -117,6 +121,9 @@ def _simulate(scenario: PullingScenario, built: PullingDiagram, folder: Path,
 def _task_state(built: PullingDiagram, root, trajectory: list) -> str:
     """Records a trajectory sample; a reason to stop once the task is over."""
     trajectory.append(_sample(built, root))
+    if reason := device_stop_reason(built.station.diagram, root):
+        log.error("t = %.2f s: %s", root.get_time(), reason)
+        return reason
     plan = built.controller.plan(built.controller.GetMyContextFromRoot(root))
     if isinstance(plan, NoPath):
         log.warning("no path: %s", plan.reason)
@@ -199,6 +206,7 @@ def _metrics(scenario: PullingScenario, built: PullingDiagram, root, initial: di
         "bodies": bodies,
         "task": _task_metrics(scenario, built, root, initial, final),
         "pose_source": {"packets": sent, "dropped": dropped},
+        "devices": device_status(built.station.diagram, root),
     }
 
 
