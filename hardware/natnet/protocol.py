@@ -213,5 +213,5 @@ def _parse_frame(payload: bytes, version: tuple[int, int]) -> Frame:
     _, _, timestamp, exposure, received, transmit = r.take("<IIdQQQ")
     if sized:
         r.take("<II")
-    r.take("<h")
+    r.take("<hi")  # params, end of data
     return Frame(frame_number, tuple(bodies), timestamp, exposure, received, transmit)
