@@ -23,7 +23,7 @@ COMMANDS = {
     "modes": "systems.contact_modes.command",
     "rearrange": "systems.rearrangement.command",
     "bench": "systems.bench_command",
-    "emulate": "systems.emulate_command",
+    "emulate": "systems.pulling.emulate_command",
 }
 """Subcommand name -> its module."""
 

@@ -48,7 +48,7 @@ DESCRIPTION = ("Run the scenario's simulated world in real time and serve it on 
                "as an ABB controller over EGM (EgmRobot to --egm-to at 250 Hz) and as Motive "
                "over NatNet (unicast, --natnet-port), with optional faults; then run a "
                "hardware scenario (scenarios/*-hil.yaml) against it in another terminal.")
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 log = logging.getLogger(__name__)
 
 
