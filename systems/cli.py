@@ -14,6 +14,7 @@ import importlib
 import logging
 import sys
 
+from hardware.device_errors import DeviceError
 from systems.errors import EXIT_BAD_INPUT, EXIT_INTERNAL_ERROR, ScenarioError
 from systems.interruption import Interrupted, Interruption, exit_code
 
@@ -23,6 +24,7 @@ COMMANDS = {
     "amp": "systems.primitives.command",
     "rearrange": "systems.rearrangement.command",
     "bench": "systems.bench_command",
+    "emulate": "systems.pulling.emulate_command",
 }
 """Subcommand name -> its module."""
 
@@ -73,7 +75,7 @@ def main(argv: list[str] | None = None) -> int:
         with Interruption() as interruption:
             args.interruption = interruption
             return args.module.run(args)
-    except ScenarioError as e:
+    except (ScenarioError, DeviceError) as e:
         print(f"error: {' '.join(str(e).split())}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except Interrupted as e:

@@ -25,6 +25,7 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from hardware.pose_source import planar_pose
 from planning.pulling.planner import ContactModel
 from systems import run_folder
+from systems.devices import close_devices, device_status, device_stop_reason
 from systems.interruption import Interruption
 from systems.pulling.controller import CartesianPlan, NoPath
 from systems.pulling.diagram import TIP_FRAME, PullingDiagram, build_pulling_diagram
@@ -72,10 +73,13 @@ def run_scenario(
         meshcat = local_meshcat()
     wall_start = time.perf_counter()
     built = build_pulling_diagram(scenario, meshcat if replay else None, contact_models)
-    return run_folder.record_simulation(
-        scenario, output_root, "scenario",
-        lambda folder: _simulate(scenario, built, folder, meshcat if replay else None,
-                                 progress, interruption, wall_start))
+    try:
+        return run_folder.record_simulation(
+            scenario, output_root, "scenario",
+            lambda folder: _simulate(scenario, built, folder, meshcat if replay else None,
+                                     progress, interruption, wall_start))
+    finally:
+        close_devices(built.station.diagram)
 
 
 def _simulate(scenario: PullingScenario, built: PullingDiagram, folder: Path,
@@ -109,6 +113,9 @@ def _simulate(scenario: PullingScenario, built: PullingDiagram, folder: Path,
 def _task_state(built: PullingDiagram, root, trajectory: list) -> str:
     """Records a trajectory sample; a reason to stop once the task is over."""
     trajectory.append(_sample(built, root))
+    if reason := device_stop_reason(built.station.diagram, root):
+        log.error("t = %.2f s: %s", root.get_time(), reason)
+        return reason
     plan = built.controller.plan(built.controller.GetMyContextFromRoot(root))
     if isinstance(plan, NoPath):
         log.warning("no path: %s", plan.reason)
@@ -191,6 +198,7 @@ def _metrics(scenario: PullingScenario, built: PullingDiagram, root, initial: di
         "bodies": bodies,
         "task": _task_metrics(scenario, built, root, initial, final),
         "pose_source": {"packets": sent, "dropped": dropped},
+        "devices": device_status(built.station.diagram, root),
     }
 
 
