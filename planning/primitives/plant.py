@@ -56,7 +56,11 @@ def system_from_plant(plant: MultibodyPlant, context: Context, body, manipulator
     start = b.floating_velocities_start_in_v()
     cols = start + np.array([3, 4, 5, 0, 1, 2])
     origin = x_wb.translation()
-    com = x_wb.rotation().matrix() @ b.CalcCenterOfMassInBodyFrame(context)
+    rot = x_wb.rotation().matrix()
+    p_bcm = b.CalcCenterOfMassInBodyFrame(context)
+    com = rot @ p_bcm
+    i_cm = b.CalcSpatialInertiaInBodyFrame(context).Shift(p_bcm).CalcRotationalInertia()
+    inertia = rot @ i_cm.CopyToFullMatrix3() @ rot.T
     return ContactSystem(
         np.array([c.point_a - origin for c in found]).reshape(-1, 3),
         np.array([c.normal for c in found]).reshape(-1, 3),
@@ -64,4 +68,4 @@ def system_from_plant(plant: MultibodyPlant, context: Context, body, manipulator
         np.array([fmax.get(k, np.inf) for k in kinds], float), tuple(kinds),
         np.array([c.gap for c in found], float), jac[:, :, cols].reshape(-1, 3, 6),
         float(b.get_mass(context)), np.asarray(plant.gravity_field().gravity_vector(), float),
-        np.asarray(com, float), tangent_planes, tuple(names))
+        np.asarray(com, float), tangent_planes, tuple(names), inertia)

@@ -43,7 +43,9 @@ class ContactSystem:
     """Object contacts in world frame: ``points`` (n, 3), ``normals`` (n, 3) into the object,
     ``friction`` (n,), ``force_max`` (n,) normal-force limit (inf = none), ``kind`` (n,) of
     'environment' | 'manipulator', ``gaps`` (n,) >= 0, ``jacobians`` (n, 3, 6); ``mass``,
-    ``gravity`` (3,), ``com`` (3,) centre of mass relative to the body origin (world frame)."""
+    ``gravity`` (3,), ``com`` (3,) centre of mass relative to the body origin (world frame),
+    ``inertia`` (3, 3) rotational inertia about the centre of mass (world frame; None: the solid
+    unit cube's m/6 I). The quasi-static QP never uses the inertia; the forward check does."""
 
     points: np.ndarray
     normals: np.ndarray
@@ -57,9 +59,19 @@ class ContactSystem:
     com: np.ndarray = field(default_factory=lambda: np.zeros(3))
     tangent_planes: int = 2
     names: tuple[str, ...] = ()
+    inertia: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         n = np.asarray(self.points).shape[0]
+        if self.inertia is None:
+            object.__setattr__(self, "inertia", np.eye(3) * self.mass / 6.0)
+        inertia = np.asarray(self.inertia, float)
+        if inertia.shape != (3, 3) or not np.allclose(inertia, inertia.T) or np.any(
+                np.linalg.eigvalsh(inertia) <= 0):
+            raise ValueError("inertia must be a symmetric positive definite 3 x 3 matrix")
+        object.__setattr__(self, "inertia", inertia)
+        if not self.mass > 0:
+            raise ValueError("mass must be > 0")
         for name in ("friction", "force_max", "gaps"):
             if np.asarray(getattr(self, name)).shape != (n,):
                 raise ValueError(f"{name} must have shape ({n},)")
@@ -71,9 +83,10 @@ class ContactSystem:
     @classmethod
     def from_points(cls, points, normals, kind, friction, force_max=None, gaps=None,
                     mass: float = 1.0, gravity=(0.0, 0.0, -9.81), com=(0.0, 0.0, 0.0),
-                    tangent_planes: int = 2, names=()) -> ContactSystem:
+                    tangent_planes: int = 2, names=(), inertia=None) -> ContactSystem:
         """Point contacts fixed on the body (J_i = [I, -[p_i]x]); ``friction`` and
-        ``force_max`` scalars or per contact (None: no limit)."""
+        ``force_max`` scalars or per contact (None: no limit); ``inertia`` about the centre
+        of mass (None: solid unit cube, m/6 I)."""
         pts = np.asarray(points, float).reshape(-1, 3)
         nrm = np.asarray(normals, float).reshape(-1, 3)
         nrm = nrm / np.linalg.norm(nrm, axis=1, keepdims=True)
@@ -84,7 +97,8 @@ class ContactSystem:
         return cls(pts, nrm, np.broadcast_to(np.asarray(friction, float), (n,)).copy(), fmax,
                    kinds, np.zeros(n) if gaps is None else np.asarray(gaps, float),
                    point_jacobians(pts), float(mass), np.asarray(gravity, float),
-                   np.asarray(com, float), int(tangent_planes), tuple(names))
+                   np.asarray(com, float), int(tangent_planes), tuple(names),
+                   None if inertia is None else np.asarray(inertia, float))
 
     @classmethod
     def from_plant(cls, plant: MultibodyPlant, context: Context, body, manipulators=(),
@@ -128,6 +142,15 @@ class ContactSystem:
         """(6,) [m g; c x m g]: the gravity wrench about the body origin."""
         f = self.mass * self.gravity
         return np.concatenate([f, np.cross(self.com, f)])
+
+    def mass_matrix(self) -> np.ndarray:
+        """(6, 6) spatial mass matrix for V = [v; w] at the body origin: kinetic energy
+        1/2 V^T M V with the com velocity v - [c]x w, so M = [[m I, -m [c]x], [m [c]x,
+        I_c - m [c]x^2]]."""
+        c = np.asarray(self.com, float)
+        cx = np.array([[0, -c[2], c[1]], [c[2], 0, -c[0]], [-c[1], c[0], 0]])
+        m = self.mass
+        return np.block([[m * np.eye(3), -m * cx], [m * cx, self.inertia - m * cx @ cx]])
 
     def rows(self, contacts: np.ndarray | None = None) -> ContactRows:
         """Velocity rows N_i = n_i^T J_i, T_ij = t_ij^T J_i with gaps (eqs. 4.1-4.4)."""
