@@ -14,10 +14,21 @@ import numpy as np
 
 from planning.contact_modes import ModeLattice, enumerate_modes
 from planning.primitives.qp import ModeQP, Primitive
-from planning.primitives.search import LatticeGraph, SearchResult, adjacent_mode, full_mode
+from planning.primitives.search import (
+    LatticeGraph,
+    SearchResult,
+    adjacent_literal,
+    adjacent_mode,
+    adjacent_steepest,
+    full_mode,
+)
 from planning.primitives.system import ContactSystem
 
-ALGORITHMS = {"full": full_mode, "adjacent": adjacent_mode}
+# 'adjacent' is the improved Algorithm 9 (multiplier-ordered first improvement with one level
+# of transparency); 'adjacent_steepest' the previous steepest ascent; 'adjacent_literal' the
+# thesis pseudo-code read literally (see search.py).
+ALGORITHMS = {"full": full_mode, "adjacent": adjacent_mode, "adjacent_steepest": adjacent_steepest,
+              "adjacent_literal": adjacent_literal}
 
 
 @dataclass

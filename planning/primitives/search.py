@@ -1,4 +1,4 @@
-"""Full-mode (Algorithm 8) and adjacent-mode (Algorithm 9) search over the mode lattice.
+"""Full-mode (Algorithm 8) and adjacent-mode (Algorithm 9, literal and improved) searches.
 
 Both return the solved primitives as the partially ordered list of section 5.1: optimal ones
 deduplicated by realised solution (realised mode and V*), sorted by velocity cost, proper
@@ -33,6 +33,40 @@ class LatticeGraph:
     supers: list[np.ndarray]
     active: np.ndarray  # (modes, generators) bool
     prune: bool
+    rays: np.ndarray = None  # (r,) the lattice's rays: modes one dimension above Zero(L)
+    ray_units: np.ndarray = None  # (r, 6) their unit sample velocities
+    rays_below: np.ndarray = None  # (modes, r) bool: ray j lies in the closure of mode m
+    units: np.ndarray = None  # (modes, 6) unit sample velocities
+    rows: object = None  # the environment ContactRows of the lattice
+
+    def mode_of(self, v: np.ndarray) -> int | None:
+        """The lattice mode whose relative interior holds the twist v (None if not found)."""
+        rows = self.rows
+        normal = rows.normal @ v + rows.gap
+        tangent = rows.tangent @ v
+        tol = 1e-7 * max(1.0, float(np.linalg.norm(v)))
+        tokens = ["+" if normal[i] > tol else "0" + "".join(
+            "+" if t > tol else "-" if t < -tol else "0" for t in tangent[i])
+            for i in range(len(normal))]
+        try:
+            return self.lattice.index(tokens)
+        except ValueError:
+            return None
+
+    def potential(self, modes: np.ndarray, residual: np.ndarray) -> np.ndarray:
+        """max over the rays rho <= v of r . x_rho for each mode v (central lattices).
+
+        With every gap 0 the closed velocity set of a mode is the cone over its rays plus the
+        lineality space L = Zero(L). At the projection V* of V_d on a sub-face, r = V_d - V*
+        is orthogonal to L, so a mode v >= u whose rays all have r . x_rho <= 0 has r in its
+        polar cone: V* is also v's projection and v cannot lower the velocity cost. A mode
+        with a ray r . x_rho > 0 lowers it strictly (V* + t x_rho lies in v's closure), unless
+        its force block is infeasible. This is the Lagrange-multiplier test of L1659: r is the
+        combination of the released rows weighted by their multipliers.
+        """
+        scores = self.ray_units @ residual
+        masked = np.where(self.rays_below[modes], scores[None, :], -np.inf)
+        return masked.max(axis=1) if len(modes) else np.zeros(0)
 
     def cosine(self, m: int, target: np.ndarray) -> float:
         """Cosine between mode m's interior sample velocity and the target."""
@@ -46,7 +80,15 @@ class LatticeGraph:
         active = np.array([np.isinf(qp.bounds(lattice.tokens(m))[2])
                            for m in range(len(lattice))])
         prune = bool(np.all(qp.rows.gap == 0))
-        return cls(lattice, zero_mode(lattice, qp.rows.gap), supers, active, prune)
+        zero = zero_mode(lattice, qp.rows.gap)
+        x = np.asarray(lattice.samples, float)
+        norm = np.linalg.norm(x, axis=1, keepdims=True)
+        units = np.where(norm > 1e-12, x / np.where(norm > 1e-12, norm, 1.0), 0.0)
+        rays = np.flatnonzero(lattice.dims == lattice.dims[zero] + 1)
+        below = np.array([lattice._below(m)[rays] for m in range(len(lattice))]).reshape(
+            len(lattice), len(rays))
+        return cls(lattice, zero, supers, active, prune, rays, units[rays], below, units,
+                   qp.rows)
 
 
 def zero_mode(lattice: ModeLattice, gaps: np.ndarray) -> int:
@@ -68,6 +110,7 @@ class SearchResult:
     qp_count: int = 0
     seconds: float = 0.0
     path: list[int] = field(default_factory=list)  # modes visited by Algorithm 9
+    climbs: list[list[int]] = field(default_factory=list)  # 'adjacent': path of each climb
 
     @property
     def best(self) -> Primitive | None:
@@ -132,9 +175,151 @@ def full_mode(qp: ModeQP, graph: LatticeGraph, target: np.ndarray) -> SearchResu
     return _result("full", solve, time.perf_counter() - t0)
 
 
-def adjacent_mode(qp: ModeQP, graph: LatticeGraph, target: np.ndarray) -> SearchResult:
-    """Algorithm 9 as steepest ascent: from Zero(L), move to the cheapest immediate super-face
-    whose cost is <= cost(u) (infeasible = +inf, never accepted); stop when u is unchanged.
+def adjacent_mode(qp: ModeQP, graph: LatticeGraph, target: np.ndarray,
+                  transparent: int = 1, probe: bool = True, first: bool = False,
+                  restarts: int = 2, probe_down: bool = True) -> SearchResult:
+    """Algorithm 9, improved ('adjacent'): a multiplier-pruned ascent over the lattice.
+
+    0. Probe (``probe``): solve V_d's own mode; if it is feasible and proper its cost is 0,
+       the global optimum, and the search ends after 1 QP. Otherwise (``probe_down``) its
+       immediate sub-faces are solved too (the nearest modes below V_d, thesis L1624).
+    From Zero(L), at the optimum V*_u of mode u with residual r = V_d - V*_u:
+    1. Candidates: the immediate super-faces v of u that can lower the velocity cost, i.e.
+       with a ray of positive r . x_rho (`LatticeGraph.potential`; exact when every gap is 0,
+       otherwise every super-face is a candidate). The others are skipped without a QP: they
+       cannot do better than u (their projection is V*_u itself).
+    2. Order: by the multiplier score r . x_v of the super-face's unit interior sample (the
+       first-order cost decrease into v, the thesis' "Lagrange multipliers select the adjacent
+       mode", L1659), best first; move to the cheapest feasible, strictly cheaper candidate
+       (``first``: to the first one, first improvement, fewer QPs but more local optima).
+    3. Transparency (``transparent`` levels, default 1): when every candidate is infeasible,
+       look through the infeasible ones at their own immediate super-faces (candidates by
+       the same test against r), so a rotating mode whose super-faces are all infeasible is
+       not a dead end when a mode two levels up is feasible.
+    4. Stop when no candidate improves: a local optimum certified with no further QP.
+    5. Restarts (``restarts``): climb again from the next-cheapest improving super-faces of
+       Zero(L) (solved modes are shared), then solve the realised modes of improper optima
+       (`_realise`). The best is the cheapest proper primitive of every solved mode.
+    """
+    t0 = time.perf_counter()
+    qp.set_target(target)
+    solve = _Solver(qp, graph)
+    central = graph.prune
+    if probe:
+        top = graph.mode_of(target)
+        if top is not None and solve(top).proper:
+            # V_d's own mode is feasible and realises V_d: cost 0, the global optimum.
+            result = _result("adjacent", solve, time.perf_counter() - t0)
+            result.path, result.climbs = [top], [[top]]
+            return result
+        if top is not None and probe_down:
+            # V_d's mode is infeasible: its immediate sub-faces are the modes nearest to V_d
+            # from below (the top-down side of the lattice, thesis L1624).
+            for m in graph.lattice.subfaces(top, immediate=True):
+                solve(int(m))
+    climbs: list[list[int]] = []
+    starts = [graph.zero]
+    for attempt in range(1 + restarts):
+        if attempt >= len(starts):
+            break
+        path = [starts[attempt]]
+        _climb(solve, graph, target, starts[attempt], path, transparent, central, first)
+        climbs.append(path)
+        if attempt == 0:  # restart candidates: the other improving super-faces of Zero(L)
+            cost0 = solve(graph.zero).velocity_cost
+            level1 = sorted((solve.solved[int(v)].velocity_cost, int(v))
+                            for v in graph.supers[graph.zero] if int(v) in solve.solved
+                            and int(v) not in climbs[0]
+                            and solve.solved[int(v)].velocity_cost < cost0 - COST_TOL)
+            starts += [v for _, v in level1]
+    _realise(solve, graph)
+    result = _result("adjacent", solve, time.perf_counter() - t0)
+    result.path, result.climbs = climbs[0], climbs
+    return result
+
+
+def _climb(solve: _Solver, graph: LatticeGraph, target: np.ndarray, u: int, path: list[int],
+           transparent: int, central: bool, first: bool) -> int:
+    """Steps 1-4 of 'adjacent' from mode u; appends the visited modes to ``path``."""
+    while True:
+        prim_u = solve(u)
+        cost_u = prim_u.velocity_cost
+        residual = target - (prim_u.object_velocity if np.isfinite(cost_u) else 0.0)
+        nxt = _first_improvement(solve, graph, graph.supers[u], residual, cost_u, central,
+                                 first)
+        frontier = [int(v) for v in graph.supers[u]]
+        level = 0
+        while nxt is None and level < transparent:
+            level += 1
+            dead = [v for v in frontier if v in solve.solved
+                    and solve.solved[v].status != "optimal"]
+            above = sorted({int(w) for v in dead for w in graph.supers[v]})
+            if not above:
+                break
+            nxt = _first_improvement(solve, graph, np.array(above), residual, cost_u, central,
+                                     first)
+            frontier = above
+        if nxt is None:
+            return u
+        u = nxt
+        path.append(u)
+
+
+def _realise(solve: _Solver, graph: LatticeGraph, limit: int = 3) -> None:
+    """Solve the realised modes of the cheapest improper optima (step 5 of 'adjacent').
+
+    An improper optimum of mode v lies on its sub-face s (the realised mode): s has the same
+    velocity cost and, when its own force block is feasible, is the proper primitive of that
+    solution. `SearchResult.best` prefers proper primitives, so s is solved (at most
+    ``limit`` times, cheapest first) when it was not.
+    """
+    for _ in range(limit):
+        opt = sorted((p.velocity_cost, m) for m, p in solve.solved.items()
+                     if p.status == "optimal")
+        todo = None
+        for _cost, m in opt:
+            prim = solve.solved[m]
+            if prim.proper:
+                break
+            try:
+                s = graph.lattice.index(prim.realized_mode)
+            except ValueError:
+                continue
+            if s not in solve.solved:
+                todo = s
+                break
+        if todo is None:
+            return
+        solve(todo)
+
+
+def _first_improvement(solve: _Solver, graph: LatticeGraph, modes: np.ndarray,
+                       residual: np.ndarray, cost_u: float, central: bool,
+                       first: bool = True) -> int | None:
+    """The first mode of ``modes`` (candidates by potential, ordered by multiplier score)
+    whose QP is feasible and cheaper than ``cost_u`` (``first`` False: the cheapest of all
+    candidates); None when there is none."""
+    modes = np.asarray(modes, dtype=np.int64)
+    if not len(modes):
+        return None
+    if central and np.isfinite(cost_u):
+        keep = graph.potential(modes, residual) > COST_TOL
+        modes = modes[keep]
+    score = graph.units[modes] @ residual
+    best, best_cost = None, cost_u - COST_TOL
+    for v in modes[np.argsort(-score, kind="stable")]:
+        prim = solve(int(v))
+        if np.isfinite(prim.velocity_cost) and prim.velocity_cost < best_cost:
+            if first:
+                return int(v)
+            best, best_cost = int(v), prim.velocity_cost
+    return best
+
+
+def adjacent_steepest(qp: ModeQP, graph: LatticeGraph, target: np.ndarray) -> SearchResult:
+    """Algorithm 9 as steepest ascent ('adjacent_steepest'): from Zero(L), move to the cheapest
+    immediate super-face whose cost is <= cost(u) (infeasible = +inf, never accepted); stop
+    when u is unchanged. Every super-face of every visited mode is solved.
 
     Ties in cost (common: every mode whose cone is polar to V_d costs ||V_d||^2) are broken by
     the cosine between the mode's interior sample velocity and V_d, then by proper solutions.
@@ -158,7 +343,34 @@ def adjacent_mode(qp: ModeQP, graph: LatticeGraph, target: np.ndarray) -> Search
             break
         u = best
         path.append(u)
-    result = _result("adjacent", solve, time.perf_counter() - t0)
+    result = _result("adjacent_steepest", solve, time.perf_counter() - t0)
+    result.path = path
+    return result
+
+
+def adjacent_literal(qp: ModeQP, graph: LatticeGraph, target: np.ndarray) -> SearchResult:
+    """Algorithm 9 read literally ('adjacent_literal', L1609-1622): u <- Zero(L); repeat: for
+    every super-face v of u (in lattice order) solve it and set u <- v when Cost(v) <= Cost(u)
+    (u changes inside the loop); stop when a pass leaves u unchanged. Two fixes the
+    pseudo-code needs: Zero(L) is solved, and infeasible (+inf) is never accepted (read
+    literally, inf <= inf would climb through infeasible modes). Equal-cost moves are taken as
+    printed, but only strictly upward so the loop ends."""
+    t0 = time.perf_counter()
+    qp.set_target(target)
+    solve = _Solver(qp, graph)
+    u, path = graph.zero, [graph.zero]
+    while True:
+        prev = u
+        for v in graph.supers[prev]:
+            prim = solve(int(v))
+            cost_u = solve(u).velocity_cost
+            if np.isfinite(prim.velocity_cost) and prim.velocity_cost <= cost_u + COST_TOL and (
+                    graph.lattice.dims[int(v)] > graph.lattice.dims[u]):
+                u = int(v)
+        if u == prev:
+            break
+        path.append(u)
+    result = _result("adjacent_literal", solve, time.perf_counter() - t0)
     result.path = path
     return result
 
