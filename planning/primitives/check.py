@@ -348,6 +348,9 @@ def check_primitive(system: ContactSystem, prim, h: float = FORWARD_H, force_tol
         for name, val in (("balance", bal), ("cone", cone), ("complementarity", comp)):
             if val > force_tol * max(1.0, scale):
                 msgs.append(f"{name} residual {val:.3g}")
+    own_mode = mode_of(system, v)
+    if own_mode != list(prim.realized_mode):
+        msgs.append(f"V* has mode {own_mode}, the primitive claims {prim.realized_mode}")
     sector = off_vertex_sector_contacts(system, v, prim.environment_forces)
     forward, failure = "reproduced", None
     if err > tol_v or fmode != list(prim.realized_mode):

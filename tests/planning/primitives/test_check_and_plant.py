@@ -1,6 +1,8 @@
-"""The independent forward check on Box-case primitives; from_plant equals from_points."""
+"""The independent hybrid forward check on Box-case primitives; from_plant equals from_points."""
 
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 import pytest
@@ -11,42 +13,111 @@ from pydrake.multibody.tree import SpatialInertia, UnitInertia
 from pydrake.systems.framework import DiagramBuilder
 
 from planning.primitives import AmpPlanner, ContactSystem, mode_targets
-from planning.primitives.cases3d import case
-from planning.primitives.check import check_primitive, forward_step
+from planning.primitives.cases3d import CASES, case
+from planning.primitives.check import check_primitive, consistent_forces, forward_step
 
-
-def _sector(prim) -> bool:
-    """Some environment contact slides inside a sector (two nonzero tangent signs): there
-    5.36 lets friction anywhere on the polygon edge, the LCP's maximal dissipation (5.11)
-    only at its vertex, so the forward check may legitimately disagree."""
-    return any(len(t) == 3 and t[1] != "0" and t[2] != "0" for t in prim.realized_mode)
+MU_F, MU_FLOOR, G = 0.8, 0.3, 9.81
 
 
 @pytest.mark.parametrize("name", [
-    "box1_point_x",
-    pytest.param("box2_point_z", marks=pytest.mark.xfail(strict=True, reason=(
-        "open: forward LCP moves off V* by mu g h on some wall/ground sliding primitives"))),
-    pytest.param("box1_palm_xx", marks=pytest.mark.xfail(strict=True, reason=(
-        "open: forward LCP picks another solution on some palm pivoting primitives"))),
-])
+    pytest.param(c, marks=pytest.mark.xfail(strict=True, reason=(
+        "open: a few proper Box 2 palm primitives (e.g. Palm X '+ 0-0 + 0-0 + + ...', Palm Z "
+        "'+ + 0-0 0-- 0++ + ...') are no solution of the hybrid forward LCP; unexplained")))
+    if c in ("box2_palm_x", "box2_palm_z") else c for c in CASES])
 def test_forward_check_passes_on_optimal_primitives(name):
+    """Every proper optimal primitive of a sample of targets passes the hybrid forward check,
+    or fails it only by class 'sector_sliding' (rule 5.36 vs maximal dissipation: V* is an
+    LCP solution only with friction inside a sector edge, and no force at the maximally
+    dissipating vertex balances it)."""
     planner = AmpPlanner(case(name))
-    checked = 0
-    for target in mode_targets(planner.lattice)[::15]:
+    checked = sector = 0
+    for target in mode_targets(planner.lattice)[::45]:
         for prim in planner.plan(target, "full").primitives:
-            if not prim.proper or _sector(prim):
+            if not prim.proper:
                 continue
             report = check_primitive(planner.system, prim)
-            assert report.ok, (prim.mode, report.messages)
             checked += 1
-    assert checked >= 10
+            if not report.ok:
+                assert report.failure_class == "sector_sliding", (prim.mode, report.messages)
+                assert report.forward == "sector"
+                assert not consistent_forces(planner.system, prim.object_velocity,
+                                             [f @ planner.system.normals[i] for f, i in zip(
+                                                 prim.manipulator_forces,
+                                                 planner.system.manipulator, strict=True)])
+                sector += 1
+    assert checked >= 10 and sector < checked
 
 
 def test_forward_check_rejects_a_wrong_velocity():
     """A box pushed at +X cannot move +x: the forward step does not keep that twist."""
     system = case("box1_point_x")
     v = np.array([1.0, 0, 0, 0, 0, 0])
-    assert np.linalg.norm(forward_step(system, v) - v) > 1e-2
+    assert np.linalg.norm(forward_step(system, v, manipulator_normal=[1.0]) - v) > 1e-2
+
+
+def test_hybrid_check_rejects_a_wrong_velocity_or_finger_force():
+    """Box 1 + Point X pushed straight at -x slides: the floor carries m g - f_z (the finger's
+    friction f_z may lift), so the push is f_x = -mu_floor (m g - f_z). The check accepts it,
+    and rejects the same primitive with a rotated twist or a finger normal force F outside
+    the interval where the finger's friction (|f_z| <= mu_f F) can still balance the floor:
+    mu_floor (m g - mu_f F) <= F <= mu_floor (m g + mu_f F), i.e. F in [2.373, 3.872] N (too
+    weak: the floor stops the box; too strong: it accelerates)."""
+    planner = AmpPlanner(case("box1_point_x"))
+    prim = planner.plan([-1.0, 0, 0, 0, 0, 0], "full").best
+    np.testing.assert_allclose(prim.object_velocity, [-1, 0, 0, 0, 0, 0], atol=1e-6)
+    f = prim.manipulator_forces[0]
+    assert f[0] == pytest.approx(-MU_FLOOR * (G - f[2]), abs=1e-4)
+    assert check_primitive(planner.system, prim).ok
+    lo, hi = MU_FLOOR * G / (1 + MU_FLOOR * MU_F), MU_FLOOR * G / (1 - MU_FLOOR * MU_F)
+    assert lo - 1e-6 <= -f[0] <= hi + 1e-6
+    for fn in (0.9 * lo, 1.1 * hi):
+        report = check_primitive(planner.system, prim, manipulator_normal=[fn])
+        assert not report.ok and report.failure_class == "unexplained"
+    wrong = dataclasses.replace(prim, object_velocity=np.array([-1.0, 0, 0, 0, 0, 0.4]))
+    assert not check_primitive(planner.system, wrong).ok
+
+
+@pytest.mark.parametrize("fn", [4.0, 8.0])
+def test_point_z_finger_drags_the_box_only_above_the_friction_threshold(fn):
+    """Point Z: a finger on top presses with F_n and moves tangentially at v (+x). The floor
+    carries m g + F_n, so sliding on it costs mu_floor (m g + F_n); the finger's friction is at
+    most mu_f F_n. The box keeps the finger's velocity iff mu_f F_n >= mu_floor (m g + F_n),
+    i.e. F_n >= F* = mu_floor m g / (mu_f - mu_floor) = 0.3 * 9.81 / 0.5 = 5.886 N. Below F*
+    the finger slips and one step of h decelerates the box by h (mu_floor (m g + F_n) -
+    mu_f F_n) / m. The moment of the two frictions (lever 1) is carried by the floor's normal
+    forces (at most (m g + F_n) a, a = 0.5), so the box does not tip. A purely velocity-
+    controlled finger leaves F_n indeterminate and Lemke returns F_n = 0: deceleration
+    mu_floor g h, the old check's unexplained failures."""
+    system = case("box1_point_z")
+    h, v = 0.01, np.array([0.5, 0, 0, 0, 0, 0])
+    out = forward_step(system, v, h, manipulator_normal=[fn])
+    threshold = MU_FLOOR * G / (MU_F - MU_FLOOR)
+    drop = 0.0 if MU_F * fn >= MU_FLOOR * (G + fn) else h * (MU_FLOOR * (G + fn) - MU_F * fn)
+    assert (fn >= threshold) == (drop == 0.0)
+    np.testing.assert_allclose(out, v - [drop, 0, 0, 0, 0, 0], atol=1e-9)
+    free = forward_step(system, v, h, manipulator_normal=None)  # velocity-controlled finger
+    assert free[0] == pytest.approx(0.5 - MU_FLOOR * G * h, abs=1e-9)
+    # The QP's drag primitive presses at least F* (it is the least-force solution: = F*).
+    prim = AmpPlanner(system).plan([1.0, 0, 0, 0, 0, 0], "full").best
+    np.testing.assert_allclose(prim.object_velocity, [1, 0, 0, 0, 0, 0], atol=1e-6)
+    assert -prim.manipulator_forces[0][2] == pytest.approx(threshold, rel=1e-4)
+    assert check_primitive(system, prim).ok
+
+
+def test_explicit_inertia_and_mass_matrix():
+    system = case("box1_point_x")
+    np.testing.assert_allclose(system.inertia, np.eye(3) / 6.0)
+    shifted = ContactSystem.from_points(system.points, system.normals, system.kind,
+                                        system.friction, mass=2.0, com=(0.1, 0, 0))
+    m = shifted.mass_matrix()
+    w = np.array([0, 0, 1.0])  # spin about z at the origin: the com moves at w x c
+    v_c = np.cross(w, [0.1, 0, 0])
+    energy = 0.5 * 2.0 * v_c @ v_c + 0.5 * w @ shifted.inertia @ w
+    twist = np.concatenate([np.zeros(3), w])
+    assert 0.5 * twist @ m @ twist == pytest.approx(energy)
+    with pytest.raises(ValueError):
+        ContactSystem.from_points(system.points, system.normals, system.kind,
+                                  system.friction, inertia=-np.eye(3))
 
 
 def _plant_box(pose):
@@ -76,6 +147,7 @@ def test_from_plant_equals_from_points():
     np.testing.assert_allclose(got.normals[order], want.normals[env][ref], atol=1e-12)
     np.testing.assert_allclose(got.jacobians[order], want.jacobians[env][ref], atol=1e-12)
     np.testing.assert_allclose(got.gravity_wrench(), want.gravity_wrench(), atol=1e-12)
+    np.testing.assert_allclose(got.inertia, want.inertia, atol=1e-12)
     assert got.kind == ("environment",) * 4 and np.allclose(got.friction, 0.3)
     target = [-0.6, 0.2, 0, 0, 0, 0.3]
     a = AmpPlanner(got).plan(target, "full").best

@@ -42,17 +42,45 @@ def test_full_and_adjacent_against_brute_force(box1_point_z):
                 assert prim.velocity_cost == pytest.approx(every[m].velocity_cost, abs=1e-6)
 
 
-def test_adjacent_stops_at_a_local_optimum(box1_point_z):
-    """Algorithm 9's final mode: no immediate super-face is feasible with a cost <= its own."""
+def test_steepest_adjacent_stops_at_a_local_optimum(box1_point_z):
+    """'adjacent_steepest': no immediate super-face of the final mode is feasible and cheaper."""
     planner, _ = box1_point_z
     for target in mode_targets(planner.lattice)[::20]:
-        result = planner.plan(target, "adjacent").search
+        result = planner.plan(target, "adjacent_steepest").search
         costs = {m: p.velocity_cost for m, p in result.solved.items()}
         last = result.path[-1]
         steps = zip(result.path[:-1], result.path[1:], strict=True)
         assert all(costs[b] <= costs[a] + 1e-9 for a, b in steps)
         for v in planner.graph.supers[last]:
             assert costs[int(v)] > costs[last] - 1e-9 or not np.isfinite(costs[int(v)])
+
+
+@pytest.mark.parametrize("name", ["box1_point_z", "box2_point_x"])
+def test_improved_adjacent_climbs_and_its_skipped_super_faces_cannot_improve(name):
+    """'adjacent': each climb strictly lowers the cost; at its end every immediate super-face
+    it did not solve (skipped by the ray-potential test) has, by brute force, no lower cost."""
+    planner = AmpPlanner(case(name))
+    brute = ModeQP(planner.system)
+    for target in mode_targets(planner.lattice)[::25]:
+        result = planner.plan(target, "adjacent").search
+        every = None
+        for path in result.climbs:
+            costs = [result.solved[m].velocity_cost for m in path]
+            assert all(b < a for a, b in zip(costs[:-1], costs[1:], strict=True))
+            skipped = [int(v) for v in planner.graph.supers[path[-1]]
+                       if int(v) not in result.solved]
+            if skipped and len(path) > 1:
+                every = every or _brute(brute, planner.lattice, target)
+                for v in skipped:
+                    assert every[v].velocity_cost >= costs[-1] - 1e-6
+
+
+def test_literal_algorithm_9_moves_only_up(box1_point_z):
+    planner, _ = box1_point_z
+    dims = planner.lattice.dims
+    for target in mode_targets(planner.lattice)[::40]:
+        path = planner.plan(target, "adjacent_literal").search.path
+        assert all(dims[b] > dims[a] for a, b in zip(path[:-1], path[1:], strict=True))
 
 
 def test_full_mode_solves_or_prunes_every_mode(box1_point_z):
