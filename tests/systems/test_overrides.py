@@ -108,8 +108,8 @@ def test_untagged_override_keeps_the_base_type(tmp_path, cls, path, members):
         assert type(value) is member, (path, member)
         assert getattr(value, name) == new
         for f in dc.fields(member):
-            if f.name != name:
-                assert getattr(value, f.name) == getattr(base_value, f.name), f.name
+            if f.name != name:  # Drake's schema structs (Transform) compare by repr
+                assert repr(getattr(value, f.name)) == repr(getattr(base_value, f.name)), f.name
 
 
 @pytest.mark.parametrize("cls, path, members", CASES,
