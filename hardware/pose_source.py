@@ -22,6 +22,7 @@ from pydrake.systems.framework import (
     State,
 )
 
+from hardware.apriltag.camera import AprilTagCamera
 from hardware.natnet.client import NatNetOptiTrack
 from planning.value_checks import NON_NEGATIVE, POSITIVE, PROBABILITY, SEED
 
@@ -78,7 +79,7 @@ class SimOptiTrack:
         return source
 
 
-PoseSourceConfig = SimOptiTrack | NatNetOptiTrack
+PoseSourceConfig = SimOptiTrack | NatNetOptiTrack | AprilTagCamera
 """The pose-source implementations a scenario can name (a real one joins this union). Each
 has `add_to(builder, plant, bodies, random_seed)`, returning a system with one
 `<body>.pose_measured` output per body and `packet_counts(context)`."""

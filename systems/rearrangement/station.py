@@ -21,8 +21,10 @@ from pydrake.geometry import (
     AddContactMaterial,
     AddRigidHydroelasticProperties,
     Box,
+    IllustrationProperties,
     Meshcat,
     ProximityProperties,
+    Rgba,
     SceneGraph,
 )
 from pydrake.math import RigidTransform
@@ -185,13 +187,17 @@ def add_gantry(plant: MultibodyPlant, config: PusherDriverConfig, fence_size: np
 
 
 def add_table(plant: MultibodyPlant, instance: Instance, unit: float) -> None:
-    """A visual table top under the workspace (the blocks' joints hold them up)."""
+    """A visual table top under the workspace (the blocks' joints hold them up). It is
+    transparent to cameras (an illustration role only): the AprilTag camera looks up
+    through it at the tags under the blocks (thesis 3.6.3)."""
     lo, hi = instance.bounds * unit
     size = (hi - lo) * 1.2
     center = (hi + lo) / 2
+    illustration = IllustrationProperties()
+    illustration.AddProperty("phong", "diffuse", Rgba(*TABLE_COLOR))
     plant.RegisterVisualGeometry(
         plant.world_body(), RigidTransform([center[0], center[1], -TABLE_THICKNESS / 2]),
-        Box(size[0], size[1], TABLE_THICKNESS), "table_visual", np.array(TABLE_COLOR))
+        Box(size[0], size[1], TABLE_THICKNESS), "table_visual", illustration)
 
 
 def build_rearrangement_station(scenario: RearrangementScenario, instance: Instance,
