@@ -20,9 +20,9 @@ open is a `DeviceError`: one line and exit 2, before any run folder exists.
 Poses: X_WB = X_WC X_CT X_TB, where X_CT comes from the tag's corners intersected with the
 tag's known plane (`method: plane`) or from AprilTag's own pose (`method: pnp`); see
 `hardware.apriltag.estimate`. Block i carries tag id i unless `tag_ids` says otherwise.
-"""
 
-from __future__ import annotations
+Drake's `yaml_load_typed` needs real type objects: no `from __future__ import annotations`.
+"""
 
 import atexit
 import dataclasses as dc
@@ -154,7 +154,7 @@ class AprilTagCamera:
         return (f, f, (self.width - 1) / 2, (self.height - 1) / 2)
 
     def add_to(self, builder: DiagramBuilder, plant: MultibodyPlant, bodies: list[str],
-               random_seed: int) -> AprilTagPoseSource:
+               random_seed: int) -> "AprilTagPoseSource":
         """Adds the camera (simulated: the tags and the RgbdSensor too) tracking `bodies`
         of `plant` (finalized); starts the detector process."""
         config = dc.replace(self, bodies=list(bodies),

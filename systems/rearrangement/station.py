@@ -21,6 +21,7 @@ from pydrake.geometry import (
     AddContactMaterial,
     AddRigidHydroelasticProperties,
     Box,
+    GeometryInstance,
     IllustrationProperties,
     Meshcat,
     ProximityProperties,
@@ -193,11 +194,11 @@ def add_table(plant: MultibodyPlant, instance: Instance, unit: float) -> None:
     lo, hi = instance.bounds * unit
     size = (hi - lo) * 1.2
     center = (hi + lo) / 2
-    illustration = IllustrationProperties()
-    illustration.AddProperty("phong", "diffuse", Rgba(*TABLE_COLOR))
-    plant.RegisterVisualGeometry(
-        plant.world_body(), RigidTransform([center[0], center[1], -TABLE_THICKNESS / 2]),
-        Box(size[0], size[1], TABLE_THICKNESS), "table_visual", illustration)
+    table = GeometryInstance(RigidTransform([center[0], center[1], -TABLE_THICKNESS / 2]),
+                             Box(size[0], size[1], TABLE_THICKNESS), "table_visual")
+    table.set_illustration_properties(IllustrationProperties())
+    table.mutable_illustration_properties().AddProperty("phong", "diffuse", Rgba(*TABLE_COLOR))
+    plant.RegisterVisualGeometry(plant.world_body(), table)
 
 
 def build_rearrangement_station(scenario: RearrangementScenario, instance: Instance,
