@@ -228,7 +228,7 @@ def test_closed_loop_push_with_the_camera_tracks_the_true_poses():
             position += list(p)
             yaw += list(y)
     assert len(position) > 100  # 10 Hz, two blocks, several seconds of pushing
-    # A smaller image than the accuracy test's (640 x 480 at 0.3 m: the tag is 34 px).
+    # With the fence next to a tag.
     assert max(position) < 1e-3
     assert np.degrees(np.percentile(yaw, 95)) < 0.5 and np.degrees(max(yaw)) < 2.0
     sent, missed = source.packet_counts(source.GetMyContextFromRoot(root))
