@@ -23,7 +23,7 @@ import numpy as np
 from planning.rearrangement.instance import make_instance
 from planning.rearrangement.planner import plan
 from systems.rearrangement.problem_files import load_problem
-from systems.trials import run_trials
+from systems.sweep import add_sweep_arguments, run_sweep
 
 RESULTS = Path(__file__).resolve().parent / "results"
 PROBLEMS = ("singulate", "separate", "character", "sorting-24", "sorting-100")
@@ -54,6 +54,11 @@ def run_trial(name: str, method: str, trial: int) -> tuple[bool, float, float, f
     result = plan(instance, method, seed=trial)
     return (result.success, float(np.mean(result.final.at_goal)), result.seconds,
             problem.planner.time_limit)
+
+
+def trial(task: dict, stop=None) -> tuple[bool, float, float, float]:
+    """The sweep's trial function: one task {problem, method, trial}."""
+    return run_trial(task["problem"], task["method"], task["trial"])
 
 
 def summarize(name: str, outcomes: list[tuple[bool, float, float, float]]) -> dict:
@@ -106,19 +111,20 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--problems", nargs="+", default=list(PROBLEMS), metavar="NAME")
     parser.add_argument("--trials", type=int, default=None,
                         help=f"trials per problem (default: {DEFAULT_TRIALS})")
+    add_sweep_arguments(parser, results_dir=RESULTS)
     args = parser.parse_args(argv)
     counts = {p: args.trials or DEFAULT_TRIALS.get(p, 5) for p in args.problems}
     outcomes: dict[str, list] = {p: [] for p in args.problems}
     start = time.perf_counter()
-    tasks = [(name, trial) for name in args.problems for trial in range(counts[name])]
-    done = run_trials(tasks, lambda task, stop: (task[0], run_trial(task[0], args.method,
-                                                                     task[1])),
-                      label=lambda task: trial_problem(*task))
-    for name, outcome in done.results:
-        outcomes[name].append(outcome)
+    tasks = [{"problem": name, "method": args.method, "trial": k}
+             for name in args.problems for k in range(counts[name])]
+    done = run_sweep("rearrangement", tasks, trial, args,
+                     label=lambda task: trial_problem(task["problem"], task["trial"]))
+    for task, outcome in done.pairs:
+        outcomes[task["problem"]].append(outcome)
     rows = [summarize(p, outcomes[p]) for p in args.problems if outcomes[p]]
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    out = RESULTS / f"rearrangement-{args.method}.json"
+    args.results_dir.mkdir(parents=True, exist_ok=True)
+    out = args.results_dir / f"rearrangement-{args.method}.json"
     out.write_text(json.dumps({"rows": merge_rows(read_rows(out), rows)}, indent=2) + "\n")
     print_table(args.method, rows)
     print(f"\nwrote {out} ({time.perf_counter() - start:.0f} s)")
