@@ -6,7 +6,9 @@
 Trial k runs the scenario with the problem's trial k (its random start: seed + k) and the
 planner's seed k, for at most the scenario's 30 simulated minutes, without a replay. A trial
 succeeds when every block is at its goal (true poses). Writes
-benchmarks/results/closed-loop.json, replacing only the rows of the problems run.
+benchmarks/results/closed-loop.json, replacing only the rows of the problems run. Trials are
+tasks of `systems.sweep` ({problem, trial}), resumable from benchmarks/results/closed_loop.jsonl;
+each is a 30-minute simulation with a wall-clock planning budget per push.
 """
 
 import argparse
@@ -18,10 +20,11 @@ from pathlib import Path
 
 import numpy as np
 
+from benchmarks.thesis_numbers import TABLE_3_4
 from systems.paths import SCENARIOS_DIR
 from systems.rearrangement.run import run_rearrangement
 from systems.rearrangement.scenario import load_rearrangement_scenario
-from systems.trials import run_trials
+from systems.sweep import add_sweep_arguments, run_sweep
 
 RESULTS = Path(__file__).resolve().parent / "results"
 OUTPUT = RESULTS / "closed-loop.json"
@@ -29,7 +32,7 @@ PROBLEMS = ("sorting-32", "word-icra", "word-icra-ils")
 """Scenarios of scenarios/; word-icra-ils replans with ILS where the thesis used
 epsilon-greedy."""
 # Thesis Table 3.4 (hardware, epsilon-greedy, 5 trials each): (% objects at goal, successes).
-THESIS = {"sorting-32": (100.0, 5), "word-icra": (98.75, 3)}
+THESIS = TABLE_3_4
 TRIAL_FIELDS = ("success", "objects_at_goal", "fraction_at_goal", "pushes", "top_contacts",
                 "given_up_pushes", "stop_reason", "simulated_time", "wall_time",
                 "planning_wall_time")
@@ -43,6 +46,13 @@ def run_trial(name: str, trial: int, root: Path, interruption=None) -> dict:
     result = run_rearrangement(scenario, root, replay=False, progress=False,
                                interruption=interruption)
     return {k: result.metrics[k] for k in TRIAL_FIELDS}
+
+
+def trial(task: dict, stop=None) -> dict:
+    """The sweep's trial: one task {problem, trial}, its run folder a temporary one."""
+    logging.getLogger().setLevel(logging.WARNING)
+    with tempfile.TemporaryDirectory() as runs:
+        return run_trial(task["problem"], task["trial"], Path(runs), stop)
 
 
 def summarize(name: str, trials: list[dict]) -> dict:
@@ -60,9 +70,9 @@ def summarize(name: str, trials: list[dict]) -> dict:
     }
 
 
-def merge(rows: list[dict]) -> dict:
+def merge(rows: list[dict], output: Path = OUTPUT) -> dict:
     """The output JSON: the rows of this run, and the kept rows of other problems."""
-    old = json.loads(OUTPUT.read_text())["rows"] if OUTPUT.is_file() else []
+    old = json.loads(output.read_text())["rows"] if output.is_file() else []
     names = {r["problem"] for r in rows}
     kept = [r for r in old if r["problem"] not in names]
     order = {p: i for i, p in enumerate(PROBLEMS)}
@@ -84,22 +94,21 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--problems", nargs="+", default=list(PROBLEMS), choices=PROBLEMS)
     parser.add_argument("--trials", type=int, default=1, help="trials per problem (thesis: 5)")
+    add_sweep_arguments(parser, results_dir=RESULTS)
     args = parser.parse_args()
     logging.basicConfig(level=logging.WARNING)
+    tasks = [{"problem": name, "trial": k} for name in args.problems for k in range(args.trials)]
+    done = run_sweep("closed_loop", tasks, trial, args, label=lambda task: task["problem"])
     rows = []
-    with tempfile.TemporaryDirectory() as runs:
-        for name in args.problems:
-            done = run_trials(range(args.trials),
-                              lambda k, stop, name=name: run_trial(name, k, Path(runs), stop),
-                              desc=name)
-            if done.results:
-                rows.append(summarize(name, done.results))
-            if done.interrupted:
-                break
-    RESULTS.mkdir(exist_ok=True)
-    OUTPUT.write_text(json.dumps(merge(rows), indent=1) + "\n")
+    for name in args.problems:
+        trials = [r for t, r in done.pairs if t["problem"] == name]
+        if trials:
+            rows.append(summarize(name, trials))
+    output = args.results_dir / OUTPUT.name
+    output.parent.mkdir(parents=True, exist_ok=True)
+    output.write_text(json.dumps(merge(rows, output), indent=1) + "\n")
     print_table(rows)
-    print(f"wrote {OUTPUT}")
+    print(f"wrote {output}")
     done.exit_if_interrupted()
 
 

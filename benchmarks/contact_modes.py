@@ -8,7 +8,9 @@ Algorithm 4) and all modes by the partial arrangement (section 4.6.2) and by zon
 (Algorithm 5), each the median of repeated warm runs, next to the thesis' times (C++ on a
 16-thread i7-7820X) and their ratios (thesis / ours: > 1 means faster here). The zonotope
 method runs in a child process with a time cap; a case over the cap is reported as skipped.
-Writes `benchmarks/results/contact_modes.json`.
+Writes `benchmarks/results/contact_modes.json`. Each case is a task of `systems.sweep`,
+resumable from `benchmarks/results/contact_modes.jsonl`; one worker by default: timings taken
+with more workers (or on Ray) share the machine and are not comparable.
 """
 
 from __future__ import annotations
@@ -22,21 +24,15 @@ import statistics
 import time
 from pathlib import Path
 
+from benchmarks.thesis_numbers import TABLE_4_1_MS
 from planning.contact_modes import ContactRows, enumerate_cs_modes, enumerate_modes
 from systems.contact_modes.scene_files import SCENES_DIR, load_scene, scene_rows
-from systems.trials import run_trials
+from systems.sweep import add_sweep_arguments, run_sweep
 
 RESULTS = Path(__file__).resolve().parent / "results" / "contact_modes.json"
 
 # Thesis Table 4.1 (ms): cs-modes (convex hull), ss-modes by zonotope, ss-modes by partial.
-THESIS_MS = {
-    "Box-1": (0.3, 18.5, 0.6),
-    "Box-2": (0.7, 83.0, 4.8),
-    "Box-3": (2.5, 191.8, 42.5),
-    "Quadruped": (0.4, 106582.2, 26.0),
-    "Arm-Box": (0.5, 629.1, 9.8),
-    "Humanoid": (0.4, 107764.0, 37.4),
-}
+THESIS_MS = TABLE_4_1_MS
 SCENES = {"Box-1": "box1", "Box-2": "box2", "Box-3": "box3", "Quadruped": "quadruped",
           "Arm-Box": "arm_box", "Humanoid": "humanoid"}
 
@@ -100,6 +96,11 @@ def run_case(name: str, cap: float, budget: float) -> dict:
     return out
 
 
+def trial(task: dict, stop=None) -> dict:
+    """The sweep's trial: one task {case, zonotope_cap, budget}."""
+    return run_case(task["case"], task["zonotope_cap"], task["budget"])
+
+
 def table(results: list[dict]) -> str:
     """The printed table: ours (ms) / thesis (ms) and the ratio thesis / ours."""
     head = (f"{'case':<10} {'d':>3} {'n':>3} {'cs':>4} {'modes':>6} | {'cs ms':>7} {'thesis':>6} "
@@ -124,23 +125,28 @@ def main(argv: list[str] | None = None) -> int:
                         help="seconds allowed to the zonotope method per case (default 60)")
     parser.add_argument("--budget", type=float, default=0.5,
                         help="seconds of repeated runs per timing (default 0.5)")
-    parser.add_argument("--output", type=Path, default=RESULTS)
+    parser.add_argument("--output", type=Path, default=None,
+                        help="the summary JSON (default: RESULTS-DIR/contact_modes.json)")
+    add_sweep_arguments(parser, timing=True)
     args = parser.parse_args(argv)
-    done = run_trials(list(THESIS_MS), lambda name, stop: run_case(
-        name, args.zonotope_cap, args.budget), desc="Table 4.1", unit="case")
+    tasks = [{"case": name, "zonotope_cap": args.zonotope_cap, "budget": args.budget}
+             for name in THESIS_MS]
+    done = run_sweep("contact_modes", tasks, trial, args, timing=True, desc="Table 4.1",
+                     unit="case")
     results = done.results
     print(table(results))
     for r in results:
         if "note" in r:
             print(f"note: {r['case']}: {r['note']}")
-    args.output.parent.mkdir(parents=True, exist_ok=True)
+    output = args.output or args.results_dir / RESULTS.name
+    output.parent.mkdir(parents=True, exist_ok=True)
     meta = {"machine": platform.processor() or platform.machine(), "load_average": os.getloadavg(),
             "python":
             platform.python_version(), "timing": "median of warm runs", "units": "ms",
             "ratio": "thesis time / our time (> 1: faster than the thesis)"}
-    args.output.write_text(json.dumps({"meta": meta, "cases": results,
-                                       "interrupted": done.interrupted}, indent=2) + "\n")
-    print(f"wrote {args.output}")
+    output.write_text(json.dumps({"meta": meta, "cases": results,
+                                  "interrupted": done.interrupted}, indent=2) + "\n")
+    print(f"wrote {output}")
     done.exit_if_interrupted()
     return 0
 

@@ -10,6 +10,9 @@ the joint limits and the speed bound (the emulator logs every target it received
 bridge's reply period p50/p99 and the feedback-loss detection time. Writes
 benchmarks/results/hardware_loop.json. `run_hil` is what the tests use too: every process
 talks to 127.0.0.1 only, on free ports, and is killed (its process group) when done.
+The four runs are tasks of `systems.sweep` ({run, seed}, 2 CPUs each on Ray: a run and its
+emulator), resumable from benchmarks/results/hardware_loop.jsonl; one worker by default (the
+reply periods are timings).
 """
 
 import argparse
@@ -26,7 +29,10 @@ from pathlib import Path
 
 import numpy as np
 
+from systems.sweep import add_sweep_arguments, run_sweep
+
 REPO = Path(__file__).resolve().parents[1]
+RUNS = ("simulated", "hil", "hil_faults", "kill")
 RESULTS = REPO / "benchmarks" / "results"
 FAULTS_20 = {"loss": 0.2, "latency": 0.05, "reorder": 0.05, "garbage": 0.02}
 MARGIN_DEG, SPEED_FRACTION = 1.0, 0.25
@@ -217,22 +223,36 @@ def simulated_reference(folder: Path) -> dict:
             "pull_error_m": abs(0.15 - m["task"]["hole_displacement_along_pull"])}
 
 
+def trial(task: dict, stop=None) -> dict:
+    """The sweep's trial: one of RUNS, in a temporary folder, summarised."""
+    seed = task["seed"]
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp) / task["run"]
+        if task["run"] == "simulated":
+            return simulated_reference(folder)
+        if task["run"] == "hil":
+            return hil_summary(run_hil(folder, seed=seed))
+        if task["run"] == "hil_faults":
+            return hil_summary(run_hil(folder, seed=seed, faults={
+                "egm_to_driver": FAULTS_20, "egm_from_driver": FAULTS_20, "natnet": FAULTS_20}))
+        return hil_summary(run_hil(folder, kill_after=3.0, seed=seed))
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seed", type=int, default=0)
+    add_sweep_arguments(parser, timing=True, results_dir=RESULTS)
     args = parser.parse_args(argv)
     out = {"machine": f"{os.cpu_count()} cores", "seed": args.seed}
-    with tempfile.TemporaryDirectory() as tmp:
-        tmp = Path(tmp)
-        out["simulated"] = simulated_reference(tmp / "sim")
-        out["hil"] = hil_summary(run_hil(tmp / "hil", seed=args.seed))
-        out["hil_faults"] = hil_summary(run_hil(tmp / "faults", seed=args.seed, faults={
-            "egm_to_driver": FAULTS_20, "egm_from_driver": FAULTS_20, "natnet": FAULTS_20}))
-        killed = run_hil(tmp / "kill", kill_after=3.0, seed=args.seed)
-        out["kill"] = hil_summary(killed)
-        status = out["kill"]["abb_status"] or {}
-        out["feedback_loss_detection_s"] = (
-            None if status.get("detection_delay") is None else 0.05 + status["detection_delay"])
+    done = run_sweep("hardware_loop", [{"run": r, "seed": args.seed} for r in RUNS], trial, args,
+                     cpus_per_task=2, timing=True, unit="run")
+    out.update({t["run"]: r for t, r in done.pairs})
+    if len(done.results) < len(RUNS):
+        done.exit_if_interrupted()
+        return 1
+    status = out["kill"]["abb_status"] or {}
+    out["feedback_loss_detection_s"] = (
+        None if status.get("detection_delay") is None else 0.05 + status["detection_delay"])
     sim = out["simulated"]["pull_error_m"]
     out["targets"] = {
         "0 targets outside limits/speed under faults": out["hil_faults"]["emulator_targets"],
@@ -244,8 +264,8 @@ def main(argv=None) -> int:
             "hil": out["hil"]["bridge_send_period"],
             "hil_faults": out["hil_faults"]["bridge_send_period"]},
     }
-    RESULTS.mkdir(exist_ok=True)
-    (RESULTS / "hardware_loop.json").write_text(json.dumps(out, indent=2) + "\n")
+    args.results_dir.mkdir(parents=True, exist_ok=True)
+    (args.results_dir / "hardware_loop.json").write_text(json.dumps(out, indent=2) + "\n")
     print(json.dumps(out["targets"], indent=2))
     return 0
 

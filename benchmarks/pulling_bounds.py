@@ -11,12 +11,15 @@ Sets: the 11 MIT objects, 10 contact points evenly spaced by arc length on each 
 4 mm; the thesis' MIT row omitted `butter`, so the 10-object row is the comparable one), and 30
 random bipods, tripods and quadrapods each (2 mm, contact at the centre of foot 1); Peshkin: the
 smallest disk about the centre of pressure enclosing the object, 5 mm. Exact-50: U = 2 / N.
-Writes benchmarks/results/pulling_bounds.json (metres).
+Writes benchmarks/results/pulling_bounds.json (metres). Each case is a task of `systems.sweep`
+({set, name, case index, seed, quick}: the worker rebuilds the case list, cached, and takes its
+case), resumable from benchmarks/results/pulling_bounds.jsonl; deterministic (no time limit).
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import math
 import time
@@ -24,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from benchmarks.thesis_numbers import TABLE_2_1
 from planning.pulling.convergence import deviation_grid, distance_to_convergence
 from planning.pulling.discretize import discretize
 from planning.pulling.mit_pushing_dataset import contact_points, load_mit_objects
@@ -31,25 +35,12 @@ from planning.pulling.npods import random_npod
 from planning.pulling.peshkin import peshkin_points
 from planning.pulling.regions import Region
 from planning.pulling.sweep import bound_sweep
-from systems.trials import run_trials
+from systems.sweep import add_sweep_arguments, run_sweep
 
 RESULTS = Path(__file__).resolve().parent / "results" / "pulling_bounds.json"
 BOUNDS = ("exact", "exact-50", "peshkin")
-# Thesis Table 2.1 (line ~450 of the thesis text): (upper mean, std), (lower mean, std).
-THESIS = {
-    ("MIT", "exact"): ((0.670, 0.141), (0.172, 0.047)),
-    ("MIT", "exact-50"): ((0.362, 0.073), (0.243, 0.053)),
-    ("MIT", "peshkin"): ((1.354, 0.501), (0.162, 0.041)),
-    ("Bipod", "exact"): ((0.762, 0.210), (0.516, 0.218)),
-    ("Bipod", "exact-50"): ((0.692, 0.213), (0.574, 0.216)),
-    ("Bipod", "peshkin"): ((0.899, 0.239), (0.273, 0.095)),
-    ("Tripod", "exact"): ((0.765, 0.133), (0.522, 0.162)),
-    ("Tripod", "exact-50"): ((0.688, 0.143), (0.576, 0.157)),
-    ("Tripod", "peshkin"): ((1.180, 0.244), (0.340, 0.108)),
-    ("Quadrapod", "exact"): ((0.880, 0.120), (0.417, 0.099)),
-    ("Quadrapod", "exact-50"): ((0.749, 0.114), (0.489, 0.098)),
-    ("Quadrapod", "peshkin"): ((1.207, 0.235), (0.329, 0.096)),
-}
+# Thesis Table 2.1: {(set, bound): ((upper mean, std), (lower mean, std))}.
+THESIS = TABLE_2_1
 
 
 def case_distances(region: Region, contact: np.ndarray, step: float, deviations: np.ndarray
@@ -89,6 +80,24 @@ def build_cases(quick: bool, seed: int) -> list[tuple[str, str, Region, np.ndarr
     return cases
 
 
+@functools.cache
+def _cases(quick: bool, seed: int) -> list[tuple[str, str, Region, np.ndarray, float]]:
+    return build_cases(quick, seed)
+
+
+@functools.cache
+def _deviations(full_sweep: bool) -> np.ndarray:
+    grid = deviation_grid(201)
+    return grid if full_sweep else grid[(grid >= -1e-12) & (grid <= math.pi / 2 + 1e-12)]
+
+
+def trial(task: dict, stop=None) -> tuple[str, str, dict]:
+    """The sweep's trial: (set, name#index, {bound: (upper, lower)}) of one case."""
+    label, name, region, contact, step = _cases(task["quick"], task["seed"])[task["case"]]
+    return (label, f"{name}#{task['case']}",
+            case_distances(region, contact, step, _deviations(task["full_sweep"])))
+
+
 def _stats(values: list[float]) -> list[float]:
     return [float(np.mean(values)), float(np.std(values))]
 
@@ -126,18 +135,17 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="2 contacts per MIT object, 3 pods")
     parser.add_argument("--full-sweep", action="store_true", help="compute all 201 deviations")
     parser.add_argument("--seed", type=int, default=0, help="seed of the random n-pods")
-    parser.add_argument("--output", type=Path, default=RESULTS)
+    parser.add_argument("--output", type=Path, default=None,
+                        help="the summary JSON (default: RESULTS-DIR/pulling_bounds.json)")
+    add_sweep_arguments(parser)
     args = parser.parse_args()
-    grid = deviation_grid(201)
-    deviations = grid if args.full_sweep else grid[(grid >= -1e-12) & (grid <= math.pi / 2 + 1e-12)]
     start = time.perf_counter()
-    cases = list(enumerate(build_cases(args.quick, args.seed)))
-    done = run_trials(cases, lambda case, stop: (
-        case[1][0], f"{case[1][1]}#{case[0]}",
-        case_distances(case[1][2], case[1][3], case[1][4], deviations)),
-        desc="Table 2.1", unit="case")
+    tasks = [{"set": c[0], "name": c[1], "case": i, "seed": args.seed, "quick": args.quick,
+              "full_sweep": args.full_sweep}
+             for i, c in enumerate(_cases(args.quick, args.seed))]
+    done = run_sweep("pulling_bounds", tasks, trial, args, desc="Table 2.1", unit="case")
     results = done.results
-    seconds = time.perf_counter() - start
+    seconds = time.perf_counter() - start + done.skipped_seconds
     # the thesis' MIT row: 10 objects (no butter); all 11 objects as an extra row
     rows = summarise(results, ["MIT"], keep=lambda n: not n.startswith("butter"))
     rows += summarise(results, ["Bipod", "Tripod", "Quadrapod"])
@@ -153,8 +161,9 @@ def main() -> None:
     report = {"rows": rows, "seconds": seconds, "extra_rows": {"MIT-11 (with butter)": extra},
               "cases": counts, "unreachable": unreachable, "quick": args.quick,
               "interrupted": done.interrupted}
-    args.output.parent.mkdir(parents=True, exist_ok=True)
-    args.output.write_text(json.dumps(report, indent=2) + "\n")
+    output = args.output or args.results_dir / RESULTS.name
+    output.parent.mkdir(parents=True, exist_ok=True)
+    output.write_text(json.dumps(report, indent=2) + "\n")
     done.exit_if_interrupted()
 
 

@@ -8,13 +8,16 @@ in the thesis' workspace of pull targets) with the planned pull of
 over the eight holes, the ABB arm at 25 mm/s, the simulated OptiTrack. The rectangle stands
 on four random 16 mm pads (28% of its area): a true pressure distribution unknown to the
 planner. Trials whose every plan leaves the workspace are discarded and counted (the thesis
-discarded 4 of 80). Writes benchmarks/results/pulling_experiment.json.
+discarded 4 of 80). Writes benchmarks/results/pulling_experiment.json. Trials are tasks of
+`systems.sweep` ({trial, seed}; each worker loads the scenario and its contact models once),
+resumable from benchmarks/results/pulling_experiment.jsonl.
 """
 
 from __future__ import annotations
 
 import argparse
 import copy
+import functools
 import json
 import math
 import tempfile
@@ -23,17 +26,17 @@ from pathlib import Path
 
 import numpy as np
 
+from benchmarks.thesis_numbers import PULLING_EXPERIMENT
 from systems.paths import SCENARIOS_DIR
 from systems.pulling.diagram import planned_pull_models
 from systems.pulling.run import run_scenario
 from systems.pulling.scenario import PullingScenario, load_scenario, set_free_body_pose
 from systems.pulling.station import build_station
-from systems.trials import run_trials
+from systems.sweep import add_sweep_arguments, run_sweep
 
 RESULTS = Path(__file__).resolve().parent / "results" / "pulling_experiment.json"
 SCENARIO = SCENARIOS_DIR / "default.yaml"
-THESIS = {"position_error_mm": (4.00, 3.02), "orientation_error_deg": (4.35, 3.14),
-          "trials": 80, "discarded": 4}
+THESIS = PULLING_EXPERIMENT
 # Body positions are drawn this far inside the workspace, so that the holes are inside too.
 MARGIN = 0.045
 
@@ -70,6 +73,20 @@ def run_trial(base: PullingScenario, models, trial: int, seed: int, folder: Path
     return row
 
 
+@functools.cache
+def _setup() -> tuple[PullingScenario, object]:
+    """The scenario and its planned-pull contact models, once per process."""
+    scenario = load_scenario(SCENARIO)
+    return scenario, planned_pull_models(scenario.task, build_station(scenario))
+
+
+def trial(task: dict, stop=None) -> dict:
+    """The sweep's trial: one task {trial, seed}."""
+    scenario, models = _setup()
+    with tempfile.TemporaryDirectory() as tmp:
+        return run_trial(scenario, models, task["trial"], task["seed"], Path(tmp), stop)
+
+
 def summarise(rows: list[dict], seconds: float) -> dict:
     kept = [r for r in rows if not r["discarded"]]
     out = {"trials": len(rows), "discarded": len(rows) - len(kept), "seconds": seconds}
@@ -95,18 +112,18 @@ def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trials", type=int, default=80, help="number of trials (thesis: 80)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the start and goal poses")
-    parser.add_argument("--output", type=Path, default=RESULTS, help="where to write the JSON")
+    parser.add_argument("--output", type=Path, default=None,
+                        help="the summary JSON (default: RESULTS-DIR/pulling_experiment.json)")
+    add_sweep_arguments(parser)
     args = parser.parse_args(argv)
     started = time.perf_counter()
-    scenario = load_scenario(SCENARIO)
-    models = planned_pull_models(scenario.task, build_station(scenario))
-    with tempfile.TemporaryDirectory() as tmp:
-        done = run_trials(range(args.trials), lambda trial, stop: run_trial(
-            scenario, models, trial, args.seed, Path(tmp), stop))
-    result = summarise(done.results, time.perf_counter() - started)
+    tasks = [{"trial": k, "seed": args.seed} for k in range(args.trials)]
+    done = run_sweep("pulling_experiment", tasks, trial, args)
+    result = summarise(done.results, time.perf_counter() - started + done.skipped_seconds)
     result["interrupted"] = done.interrupted
-    args.output.parent.mkdir(parents=True, exist_ok=True)
-    args.output.write_text(json.dumps(result, indent=2) + "\n")
+    output = args.output or args.results_dir / RESULTS.name
+    output.parent.mkdir(parents=True, exist_ok=True)
+    output.write_text(json.dumps(result, indent=2) + "\n")
     print_table(result)
     done.exit_if_interrupted()
     return result

@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from benchmarks.thesis_numbers import TABLES_3_2_3_3
 from planning.rearrangement.instance import make_instance
 from planning.rearrangement.planner import plan
 from systems.rearrangement.problem_files import load_problem
@@ -31,13 +32,7 @@ DEFAULT_TRIALS = {"singulate": 5, "separate": 5, "character": 5, "sorting-24": 5
                   "sorting-100": 1}
 """Small enough for ~20 minutes per method; the thesis ran 100, 100, 100, 100 and 10."""
 # Thesis Tables 3.2 (ILS) and 3.3 (epsilon-greedy): (% objects at goal, success %, +- %).
-THESIS = {
-    "ils": {"singulate": (99.73, 95, 2), "separate": (100, 100, 0), "character": (99.42, 96, 2),
-            "sorting-24": (99.66, 97, 2), "sorting-100": (100, 100, 0)},
-    "egreedy": {"singulate": (99.81, 96, 2), "separate": (100, 100, 0),
-                "character": (90.56, 54, 5), "sorting-24": (95.585, 89, 3),
-                "sorting-100": (96.7, 60, 5)},
-}
+THESIS = TABLES_3_2_3_3
 
 
 def trial_problem(name: str, trial: int) -> str:

@@ -9,12 +9,22 @@ import sys
 from systems.paths import BENCHMARKS_DIR
 
 HELP = "run a benchmark of benchmarks/ (prints a table, writes benchmarks/results/)"
-DESCRIPTION = "Run benchmarks/NAME.py with the arguments that follow it."
+DESCRIPTION = ("Run benchmarks/NAME.py with the arguments that follow it (every benchmark takes "
+               "--executor local|ray, --workers N, --address ADDR, --fresh and --results-dir; "
+               "see systems/sweep.py).")
+NOT_BENCHMARKS = {"thesis_numbers"}
+"""Modules of benchmarks/ that are not benchmarks."""
+
+
+def benchmark_names() -> list[str]:
+    """The benchmarks: the scripts of benchmarks/."""
+    return sorted(p.stem for p in BENCHMARKS_DIR.glob("*.py")
+                  if not p.stem.startswith("_") and p.stem not in NOT_BENCHMARKS)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Adds the `bench` subcommand's arguments to ``parser``."""
-    parser.add_argument("name", choices=sorted(p.stem for p in BENCHMARKS_DIR.glob("*.py")),
+    parser.add_argument("name", choices=benchmark_names(),
                         help="the benchmark")
     parser.add_argument("args", nargs=argparse.REMAINDER,
                         help="its arguments (see NAME --help)")

@@ -25,6 +25,7 @@ COMMANDS = {
     "rearrange": "systems.rearrangement.command",
     "bench": "systems.bench_command",
     "emulate": "systems.pulling.emulate_command",
+    "report": "systems.report",
 }
 """Subcommand name -> its module."""
 

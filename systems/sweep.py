@@ -152,6 +152,8 @@ class Sweep:
     skipped: int = 0
     signum: int = 0
     lines: Path | None = None
+    skipped_seconds: float = 0.0
+    """The trial seconds of the results read back (add them to a run's wall time)."""
 
     @property
     def interrupted(self) -> bool:
@@ -338,6 +340,7 @@ def run_sweep(benchmark: str, tasks: Sequence[dict], trial: Trial,
         results: dict[int, Any] = {i: stored[k]["result"] for i, k in enumerate(keys)
                                    if k in stored}
         skipped = len(results)
+        skipped_seconds = float(sum(stored[k].get("seconds", 0.0) for k in keys if k in stored))
         if skipped:
             log.info("%s: %d of %d trials already in %s, skipped", benchmark, skipped,
                      len(tasks), lines.path)
@@ -382,7 +385,8 @@ def run_sweep(benchmark: str, tasks: Sequence[dict], trial: Trial,
     order = sorted(results)
     return Sweep(tasks=tasks, results=[results[i] for i in order],
                  finished=[tasks[i] for i in order], ran=len(results) - skipped,
-                 skipped=skipped, signum=signum, lines=lines.path)
+                 skipped=skipped, signum=signum, lines=lines.path,
+                 skipped_seconds=skipped_seconds)
 
 
 def stored_lines(path: Path) -> list[dict]:
