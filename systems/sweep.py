@@ -278,6 +278,61 @@ def _ray_runtime_env(upload: bool) -> dict:
     return {"env_vars": {"PYTHONPATH": path}}
 
 
+_REAPER = """
+import os, signal, sys, time
+driver, procs = int(sys.argv[1]), [a.split(":") for a in sys.argv[2:]]
+def alive(pid):
+    try:
+        os.kill(pid, 0)
+        return True
+    except OSError:
+        return False
+while alive(driver):
+    time.sleep(0.5)
+time.sleep(3.0)
+for pid, start in procs:
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            same = f.read().rsplit(")", 1)[1].split()[19] == start
+        if same:
+            os.kill(int(pid), signal.SIGKILL)
+    except (OSError, IndexError):
+        pass
+"""
+
+
+def _descendants(root: int) -> list[str]:
+    """"pid:start time" of every process below `root` (Linux /proc)."""
+    children: dict[int, list[tuple[int, str]]] = {}
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+        except (OSError, IndexError):
+            continue
+        children.setdefault(int(fields[1]), []).append((int(entry.name), fields[19]))
+    out, stack = [], [root]
+    while stack:
+        for pid, start in children.get(stack.pop(), []):
+            out.append(f"{pid}:{start}")
+            stack.append(pid)
+    return out
+
+
+def _start_reaper() -> None:
+    """A local Ray's processes outlive a driver killed by SIGKILL (its agents linger): a
+    watchdog in its own session kills them a few seconds after the driver is gone."""
+    if not Path("/proc/self/stat").exists():
+        return
+    import subprocess
+
+    subprocess.Popen([sys.executable, "-c", _REAPER, str(os.getpid()),
+                      *_descendants(os.getpid())], start_new_session=True,
+                     stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                     stderr=subprocess.DEVNULL)
+
+
 def _ray(trial: Trial, todo: list[tuple[int, dict]], args: argparse.Namespace,
          cpus_per_task: float):
     """Yields (index, result, seconds) as Ray tasks finish."""
@@ -293,6 +348,7 @@ def _ray(trial: Trial, todo: list[tuple[int, dict]], args: argparse.Namespace,
             ray.init(address=args.address, **options)
         else:
             ray.init(num_cpus=max(1, args.workers), **options)
+            _start_reaper()
     remote = ray.remote(num_cpus=cpus_per_task, max_retries=0)(_pool_trial)
     pending = {}
     try:
