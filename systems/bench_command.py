@@ -9,7 +9,7 @@ import sys
 from systems.paths import BENCHMARKS_DIR
 
 HELP = "run a benchmark of benchmarks/ (prints a table, writes benchmarks/results/)"
-DESCRIPTION = ("Run benchmarks/NAME.py with the arguments that follow it (every benchmark takes "
+DESCRIPTION = ("Run benchmarks/NAME.py with the arguments that follow it (the benchmarks take "
                "--executor local|ray, --workers N, --address ADDR, --fresh and --results-dir; "
                "see systems/sweep.py).")
 NOT_BENCHMARKS = {"thesis_numbers"}

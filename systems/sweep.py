@@ -38,6 +38,13 @@ Converting a benchmark (the whole change; `benchmarks/rearrangement.py` is the e
     ...write the summary JSON as before...
     done.exit_if_interrupted()
 
+For `benchmarks/primitives_3d.py` (still a plain loop) that is: `def trial(task, stop=None):
+return run_case(task["case"], task["limit"])`; `tasks = [{"case": c, "limit": args.limit} for c
+in args.cases]`; `done = run_sweep("primitives_3d", tasks, trial, args, timing=True)`; `rows,
+times = [r for r, _ in done.results], [t for _, t in done.results]`; the rest unchanged
+(`--output` defaulting to `args.results_dir / "primitives_3d.json"`). A new benchmark such as
+`apriltag` follows the same four steps.
+
 What the trial needs besides its task (a loaded model, a built scene) it builds itself,
 cached per process (`functools.cache`), never from a global random state. A timing benchmark
 passes `timing=True` (a warning when more than one worker shares the machine) and a trial
