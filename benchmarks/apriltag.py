@@ -13,6 +13,8 @@ milliseconds per frame beside the targets; writes benchmarks/results/apriltag.js
 """
 
 import argparse
+import atexit
+import functools
 import json
 import math
 import sys
@@ -20,16 +22,48 @@ import time
 from pathlib import Path
 
 import numpy as np
-from tqdm import tqdm
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 from hardware.apriltag.camera import AprilTagCamera  # noqa: E402
 from hardware.apriltag.scene import build_bench, errors, random_poses  # noqa: E402
+from systems.sweep import add_sweep_arguments, run_sweep  # noqa: E402
 
 TARGETS = {"position_p95_mm": 1.0, "position_max_mm": 1.0, "yaw_p95_deg": 0.5,
            "yaw_max_deg": 1.0, "detected": 0.99, "detect_ms_p50": 40.0}
+
+
+FRAMES_PER_TASK = 10
+"""Frames per sweep task (each task has its own random poses: seed (seed, chunk))."""
+
+
+@functools.cache
+def _bench(method: str, blocks: int, seed: int):
+    """The tagged blocks, the camera and its detector process, built once per process."""
+    bench = build_bench(AprilTagCamera(method=method), blocks, seed=seed)
+    atexit.register(bench.source.close)
+    return bench
+
+
+def trial(task: dict, stop=None) -> dict:
+    """Position (mm) and yaw (deg) errors of `task["frames"]` frames of random poses, and
+    the detector's timing."""
+    bench = _bench(task["method"], task["blocks"], task["seed"])
+    rng = np.random.default_rng([task["seed"], task["chunk"]])
+    position, yaw, total = [], [], 0
+    for _ in range(task["frames"]):
+        true = random_poses(rng, task["blocks"], (0.32, 0.17))
+        measured, _ = bench.measure(true)
+        p, y = errors(true, measured)
+        position += [float(v) for v in p * 1e3]
+        yaw += [float(v) for v in np.degrees(y)]
+        total += len(true)
+    status = bench.source.status(bench.source.GetMyContextFromRoot(
+        bench.simulator.get_context()))
+    return {"position_mm": position, "yaw_deg": yaw, "samples": total,
+            "detect_ms_p50": status.get("detect_ms_p50", math.nan),
+            "detect_ms_p95": status.get("detect_ms_p95", math.nan)}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -38,24 +72,21 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--blocks", type=int, default=12)
     parser.add_argument("--method", choices=["plane", "pnp"], default="plane")
     parser.add_argument("--seed", type=int, default=0)
+    add_sweep_arguments(parser, timing=True)
     args = parser.parse_args(argv)
     camera = AprilTagCamera(method=args.method)
-    bench = build_bench(camera, args.blocks, seed=args.seed)
-    rng = np.random.default_rng(args.seed)
-    position, yaw, total = [], [], 0
+    chunks = range(math.ceil(args.frames / FRAMES_PER_TASK))
+    tasks = [{"method": args.method, "blocks": args.blocks, "seed": args.seed, "chunk": k,
+              "frames": min(FRAMES_PER_TASK, args.frames - k * FRAMES_PER_TASK)}
+             for k in chunks]
     start = time.perf_counter()
-    try:
-        for _ in tqdm(range(args.frames), desc="frames", unit="frame"):
-            true = random_poses(rng, args.blocks, (0.32, 0.17))
-            measured, _ = bench.measure(true)
-            p, y = errors(true, measured)
-            position += list(p * 1e3)
-            yaw += list(np.degrees(y))
-            total += len(true)
-        status = bench.source.status(bench.source.GetMyContextFromRoot(
-            bench.simulator.get_context()))
-    finally:
-        bench.source.close()
+    name = "apriltag" if args.method == "plane" else "apriltag-pnp"
+    done = run_sweep(name, tasks, trial, args, timing=True)
+    position = [v for r in done.results for v in r["position_mm"]]
+    yaw = [v for r in done.results for v in r["yaw_deg"]]
+    total = sum(r["samples"] for r in done.results)
+    status = {k: float(np.median([r[k] for r in done.results]))
+              for k in ("detect_ms_p50", "detect_ms_p95")}
     wall = time.perf_counter() - start
     pos, ang = np.array(position), np.array(yaw)
     result = {
@@ -71,7 +102,7 @@ def main(argv: list[str] | None = None) -> int:
         "yaw_p50_deg": float(np.percentile(ang, 50)),
         "yaw_p95_deg": float(np.percentile(ang, 95)),
         "yaw_max_deg": float(ang.max()),
-        "detected": len(pos) / total,
+        "detected": len(pos) / max(total, 1),
         "samples": total,
         "detect_ms_p50": status.get("detect_ms_p50", math.nan),
         "detect_ms_p95": status.get("detect_ms_p95", math.nan),
@@ -85,10 +116,10 @@ def main(argv: list[str] | None = None) -> int:
         mark = "" if target is None else (
             ("<" if key != "detected" else ">=") + f"{target:g}")
         print(f"{key:<18}{result[key]:>10.3f}{mark:>10}")
-    name = "apriltag.json" if args.method == "plane" else "apriltag-pnp.json"
-    path = REPO / "benchmarks" / "results" / name
+    path = Path(args.results_dir) / f"{name}.json"
     path.write_text(json.dumps(result, indent=2) + "\n")
-    print(f"wrote {path.relative_to(REPO)}")
+    print(f"wrote {path}")
+    done.exit_if_interrupted()
     ok = all(result[k] < v for k, v in TARGETS.items() if k not in ("detected",
                                                                    "detect_ms_p50"))
     return 0 if ok and result["detected"] >= TARGETS["detected"] else 1
