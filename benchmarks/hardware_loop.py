@@ -32,7 +32,7 @@ import numpy as np
 from systems.sweep import add_sweep_arguments, run_sweep
 
 REPO = Path(__file__).resolve().parents[1]
-RUNS = ("simulated", "hil", "hil_faults", "kill")
+RUNS = ("simulated", "hil", "hil_faults", "kill", "apriltag")
 RESULTS = REPO / "benchmarks" / "results"
 FAULTS_20 = {"loss": 0.2, "latency": 0.05, "reorder": 0.05, "garbage": 0.02}
 MARGIN_DEG, SPEED_FRACTION = 1.0, 0.25
@@ -235,7 +235,24 @@ def trial(task: dict, stop=None) -> dict:
         if task["run"] == "hil_faults":
             return hil_summary(run_hil(folder, seed=seed, faults={
                 "egm_to_driver": FAULTS_20, "egm_from_driver": FAULTS_20, "natnet": FAULTS_20}))
+        if task["run"] == "apriltag":
+            return apriltag_summary(seed)
         return hil_summary(run_hil(folder, kill_after=3.0, seed=seed))
+
+
+def apriltag_summary(seed: int, frames: int = 20) -> dict:
+    """The AprilTag camera's errors on rendered frames at 0.5 m (benchmarks/apriltag.py has
+    the full measurement): position p50/p95 in mm, yaw p50/p95 in degrees, detection rate."""
+    from benchmarks.apriltag import trial as apriltag_trial
+
+    r = apriltag_trial({"method": "plane", "blocks": 12, "seed": seed, "chunk": 0,
+                        "frames": frames})
+    pos, yaw = np.array(r["position_mm"]), np.array(r["yaw_deg"])
+    return {"frames": frames, "position_mm_p50": float(np.percentile(pos, 50)),
+            "position_mm_p95": float(np.percentile(pos, 95)),
+            "yaw_deg_p50": float(np.percentile(yaw, 50)),
+            "yaw_deg_p95": float(np.percentile(yaw, 95)),
+            "detected": len(pos) / max(r["samples"], 1)}
 
 
 def main(argv=None) -> int:
@@ -256,9 +273,13 @@ def main(argv=None) -> int:
     sim = out["simulated"]["pull_error_m"]
     out["targets"] = {
         "0 targets outside limits/speed under faults": out["hil_faults"]["emulator_targets"],
-        "final error within 1.5x simulated (or 1 mm)": {
+        "final error within 1.5x simulated": {
             "hil": out["hil"].get("pull_error_m"), "hil_faults":
-            out["hil_faults"].get("pull_error_m"), "limit": max(1.5 * sim, sim + 0.001)},
+            out["hil_faults"].get("pull_error_m"), "limit": 1.5 * sim,
+            "met": max(out["hil"].get("pull_error_m") or math.inf,
+                       out["hil_faults"].get("pull_error_m") or math.inf) <= 1.5 * sim},
+        "AprilTag at 0.5 m: position p95 < 1 mm, yaw p95 < 0.5 deg, >= 99% detected":
+            out["apriltag"],
         "feedback loss detected within timeout + 10 ms": out["feedback_loss_detection_s"],
         "reply period p99 <= 8 ms (no faults; with faults gaps are lost messages)": {
             "hil": out["hil"]["bridge_send_period"],
