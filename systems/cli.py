@@ -25,6 +25,7 @@ COMMANDS = {
     "rearrange": "systems.rearrangement.command",
     "bench": "systems.bench_command",
     "emulate": "systems.pulling.emulate_command",
+    "plan2d": "systems.primitives.plan2d_command",
 }
 """Subcommand name -> its module."""
 

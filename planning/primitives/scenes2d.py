@@ -65,7 +65,8 @@ class Problem2D:
 
 
 def maze_problem(seed: int, shape=(3, 3), **kw) -> Problem2D:
-    """The Maze problem of ``seed``: a 1 x 1 block from cell (0, 0) to the farthest cell."""
+    """The Maze problem of ``seed``: a 1 x 1 block from cell (0, 0) to the farthest cell;
+    ``kw`` overrides the other fields."""
     maze = generate_maze(seed, tuple(shape))
     start = np.array([*maze.centre(maze.start), 0.0])
     goal = np.array([*maze.centre(maze.goal), 0.0])
