@@ -15,6 +15,7 @@ contact; that is `CONTACT_DISTANCE` here.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -52,12 +53,26 @@ class Rect:
 
     def axes(self) -> np.ndarray:
         """(2, 2): rows are the rectangle's unit x and y axes in the world."""
-        return rotation(self.theta).T
+        return self._axes
 
     def corners(self) -> np.ndarray:
         """(4, 2) counter-clockwise corners, starting at (-w/2, -h/2)."""
+        return self._corners
+
+    @cached_property
+    def _axes(self) -> np.ndarray:
+        return rotation(self.theta).T
+
+    @cached_property
+    def _corners(self) -> np.ndarray:
         local = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * self.half
         return self.centre + local @ rotation(self.theta).T
+
+    @cached_property
+    def _projections(self) -> np.ndarray:
+        """(2, 2) min and max of the corners along each own axis."""
+        pr = self._corners @ self._axes.T
+        return np.vstack([pr.min(axis=0), pr.max(axis=0)])
 
     def to_list(self) -> list[float]:
         return [self.cx, self.cy, self.w, self.h, self.theta]
@@ -94,13 +109,12 @@ def penetration(a: Rect, b: Rect) -> float:
     """Penetration depth of two rectangles by separating axes: > 0 the overlap along the
     best axis, <= 0 when they are apart (the negative gap along the best axis, a lower
     bound of the distance)."""
-    ca, cb = a.corners(), b.corners()
-    depth = np.inf
-    for axis in np.vstack([a.axes(), b.axes()]):
-        pa, pb = ca @ axis, cb @ axis
-        overlap = min(pa.max() - pb.min(), pb.max() - pa.min())
-        depth = min(depth, overlap)
-    return float(depth)
+    pa = b.corners() @ a.axes().T  # b's corners along a's axes
+    pb = a.corners() @ b.axes().T
+    ra, rb = a._projections, b._projections
+    over_a = np.minimum(ra[1] - pa.min(axis=0), pa.max(axis=0) - ra[0])
+    over_b = np.minimum(rb[1] - pb.min(axis=0), pb.max(axis=0) - rb[0])
+    return float(min(over_a.min(), over_b.min()))
 
 
 def max_penetration(obj: Rect, walls: list[Rect]) -> float:

@@ -92,6 +92,7 @@ class PlanarSystem:
     # sets it to push a slightly penetrating contact back out (default: zeros, the thesis').
     env_push: np.ndarray | None = None
     _lattice: list = field(default_factory=list, compare=False, repr=False)
+    _cache: dict = field(default_factory=dict, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
@@ -115,7 +116,10 @@ class PlanarSystem:
 
     def rows(self):
         """`ContactRows` (d = 3) of the environment contacts, gaps 0 (touching)."""
-        return contact_rows_from_points(self.env_points, self.env_normals, dimension=2)
+        if "rows" not in self._cache:
+            self._cache["rows"] = contact_rows_from_points(self.env_points, self.env_normals,
+                                                           dimension=2)
+        return self._cache["rows"]
 
     def lattice(self) -> ModeLattice:
         """The environment contacts' mode lattice (computed once)."""

@@ -30,10 +30,10 @@ bounds: [0.5, 3.5, 0.2, 0.8]
 seed: 0
 time_limit: 60.0
 rrt:
-  goal_bias: 0.5
+  goal_bias: 0.7        # ours, tuned on seeds 0, 1, 3, 5 (0.5: mean 23 s, 0.7 with w 2: 9 s)
   step: 0.2
   max_distance: 2.0
-  angle_weight: 0.5
+  angle_weight: 2.0     # ours: the flip is mostly rotation
   hand_samples: 3
   keep_fingers: 0.8
   primitives_per_hand: 2

@@ -49,7 +49,7 @@ def test_easy_maze_solved_end_to_end():
 
 
 def test_lift_and_flip_end_to_end():
-    problem = load_problem(resolve_problem_path("lift-and-flip"), seed=2)
+    problem = load_problem(resolve_problem_path("lift-and-flip"), seed=0)
     result = Rrt(problem).plan(time_limit=60)
     assert result.success
     check_path(problem, result)

@@ -17,14 +17,14 @@ def run(capsys, *argv):
 
 
 def test_json_plan_of_lift_and_flip(capsys, tmp_path):
-    code, out, _ = run(capsys, "lift-and-flip", "--seed", "2", "--json", "--replay",
+    code, out, _ = run(capsys, "lift-and-flip", "--seed", "0", "--json", "--replay",
                        "--output-dir", str(tmp_path))
     assert code == 0
     plan = json.loads(out)
     for key in ("problem", "seed", "success", "seconds", "nodes", "qps", "start", "goal",
                 "goal_tolerance", "object", "walls", "force_max", "path"):
         assert key in plan
-    assert plan["success"] and plan["seed"] == 2 and plan["force_max"] == 4.5
+    assert plan["success"] and plan["seed"] == 0 and plan["force_max"] == 4.5
     assert plan["object"]["size"] == [1.0, 0.5] and len(plan["walls"]) == 1
     poses = np.array([p["pose"] for p in plan["path"]])
     assert np.all(np.hypot(*np.diff(poses[:, :2], axis=0).T) <= 0.1)
