@@ -22,6 +22,7 @@ COMMANDS = {
     "run": "systems.run_command",
     "modes": "systems.contact_modes.command",
     "amp": "systems.primitives.command",
+    "plan2d": "systems.primitives.plan2d_command",
     "rearrange": "systems.rearrangement.command",
     "bench": "systems.bench_command",
     "emulate": "systems.pulling.emulate_command",
