@@ -23,6 +23,7 @@ from planning.rearrangement.problem import Problem
 from systems.cli import main
 from systems.contact_modes.scene_files import ModesScene, load_scene, scene_rows
 from systems.paths import SCENARIOS_DIR
+from systems.primitives.problem2d_files import Problem2DFile
 from systems.primitives.scenario import PrimitivesScenario
 from systems.primitives.scene_files import PrimitivesScene
 from systems.pulling.scenario import PullingScenario
@@ -38,6 +39,7 @@ PRIMITIVE_RUNS = sorted(p for p in (SCENARIOS_DIR / "primitives").glob("*.yaml")
                         if has_field(p, "primitive_task"))
 AMP_SCENES = sorted(p for p in (SCENARIOS_DIR / "primitives").glob("*.yaml")
                     if not has_field(p, "primitive_task"))
+PROBLEMS_2D = sorted((SCENARIOS_DIR / "primitives2d").glob("*.yaml"))
 LINE = re.compile(r"^error: \S+:\d+: ")  # error: file:line: ...
 
 
@@ -47,6 +49,8 @@ def _argv(kind: str, path: Path, out: Path) -> list[str]:
                 "--duration", "0.01"]
     if kind == "problem":
         return ["rearrange", str(path), "--time-limit", "0.5"]
+    if kind == "problem2d":
+        return ["plan2d", str(path), "--time-limit", "0.5"]
     if kind == "amp-scene":
         return ["amp", str(path), "--target", "-1", "0", "0", "0", "0", "0"]
     return ["modes", str(path)]
@@ -378,6 +382,7 @@ def _cases() -> list[tuple[str, Path, type]]:
     files += [("scene", p, ModesScene) for p in SCENES]
     files += [("scenario", p, PrimitivesScenario) for p in PRIMITIVE_RUNS]
     files += [("amp-scene", p, PrimitivesScene) for p in AMP_SCENES]
+    files += [("problem2d", p, Problem2DFile) for p in PROBLEMS_2D]
     return files
 
 
@@ -429,7 +434,8 @@ def _mutated(path: Path, field_path: list, value: str, folder: Path) -> Path:
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(data=st.data())
 def test_mutated_shipped_file_exits_2_with_one_line(capsys, data):
-    group = data.draw(st.sampled_from(["scenario", "problem", "scene", "amp-scene"]),
+    group = data.draw(st.sampled_from(["scenario", "problem", "scene", "amp-scene",
+                                       "problem2d"]),
                       label="kind")
     kind, path, _ = data.draw(st.sampled_from([f for f in FILES if f[0] == group]),
                               label="file")
@@ -452,7 +458,7 @@ def test_property_examples_covered_every_kind():
     its files have."""
     if not SEEN:
         pytest.skip("the property test did not run")
-    assert {k for k, _ in SEEN} == {"scenario", "problem", "scene", "amp-scene"}
+    assert {k for k, _ in SEEN} == {"scenario", "problem", "scene", "amp-scene", "problem2d"}
     assert {m for _, m in SEEN} == {"wrong type", "nan", "inf", "negative", "zero",
                                     "unknown name"}
 
@@ -466,13 +472,14 @@ def test_dataclass_checks_name_real_fields():
     import planning.rearrangement.problem as problem
     import systems.contact_modes.scene_files as scenes
     import systems.primitives.scenario as primitives
+    import systems.primitives.problem2d_files as problems_2d
     import systems.primitives.scene_files as amp_scenes
     import systems.pulling.scenario as pulling
     import systems.rearrangement.scenario as rearrangement
 
     modules = [hardware.arm_driver, hardware.finger_driver, hardware.pose_source,
                hardware.pusher_driver, problem, scenes, pulling, rearrangement, primitives,
-               amp_scenes]
+               amp_scenes, problems_2d]
     seen = 0
     for module in modules:
         for cls in vars(module).values():
