@@ -536,11 +536,33 @@ def _plot_5_2(rows: list[dict]) -> str:
 
 
 def section_5_6(results: Path, thesis) -> tuple[str, list[str]]:
-    items = "".join(f"<li>{_e(v)}: not yet supported</li>"
-                    for v in thesis.NOT_YET_SUPPORTED.values())
-    return ("<h2>Sections 5.6.3-5.6.5</h2>"
-            f'<div class="missing-box"><ul>{items}</ul>No benchmark reproduces these '
-            "sections yet.</div>"), ["5.6.3-5.6.5 (not yet supported)"]
+    """Sections 5.6.3-5.6.5: Maze, Narrow Passage, Lift and Flip (planning in 2D)."""
+    head = "<h2>Sections 5.6.3-5.6.5: Maze, Narrow Passage, Lift and Flip</h2>"
+    data = _read(results / "primitives_2d.json")
+    if not data:
+        return head + _missing("primitives_2d.json", "primitives_2d"), ["5.6.3-5.6.5"]
+    rows, flagged = [], []
+    for r in data.get("rows", []):
+        ref = r.get("thesis") or {}
+        below = (ref.get("successes") is not None and ref.get("trials") == r["trials"]
+                 and r["successes"] < ref["successes"])
+        slower = any(ref.get(k) is not None and r.get(k) is not None and r[k] > ref[k]
+                     for k in ("median_seconds", "mean_seconds"))
+        if below or slower:
+            flagged.append(f"5.6 {r['problem']}")
+        thesis_cell = ", ".join(f"{k.replace('_seconds', ' s')} {v}" for k, v in ref.items())
+        drake = r.get("drake_final_error")
+        rows.append(([r["problem"], r["trials"], r["successes"],
+                      f"{r['median_seconds']:.2f}", f"{r['mean_seconds']:.2f}", thesis_cell,
+                      "not yet supported" if drake is None else f"{drake}"],
+                     "below" if below or slower else ""))
+    body = [head, provenance(results, "primitives_2d.json", "primitives_2d.jsonl", data),
+            _table(["problem", "trials", "solved", "median s", "mean s", "thesis",
+                    "Drake execution error"], rows),
+            '<p class="note">The problems\' layouts and RRT parameters are this project\'s '
+            "(the thesis gives none); executing the plans in Drake is not yet supported.</p>",
+            _verdict(flagged, [])]
+    return "\n".join(body), ["5.6 execution of 2D plans in Drake (not yet supported)"]
 
 
 def section_hardware(results: Path, thesis) -> tuple[str, list[str]]:

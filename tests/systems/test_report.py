@@ -32,9 +32,8 @@ def test_report_says_which_tables_are_missing(tmp_path: Path):
     page = build_report(_partial_results(tmp_path), tmp_path / "report", tmp_path / "runs")
     text = page.read_text()
     for missing in ("pulling_bounds.json", "pulling_experiment.json",
-                    "rearrangement-egreedy.json", "closed-loop.json"):
+                    "rearrangement-egreedy.json", "closed-loop.json", "primitives_2d.json"):
         assert f"Missing: no results in {missing}" in text
-    assert text.count("not yet supported") >= 3  # sections 5.6.3-5.6.5
     assert "Table 4.1" in text and "Box-3" in text and "box1_point_x" in text
     assert "Rows below the thesis" in text
     assert "data:image/png;base64," in text
