@@ -471,8 +471,8 @@ def test_dataclass_checks_name_real_fields():
     import hardware.pusher_driver
     import planning.rearrangement.problem as problem
     import systems.contact_modes.scene_files as scenes
-    import systems.primitives.scenario as primitives
     import systems.primitives.problem2d_files as problems_2d
+    import systems.primitives.scenario as primitives
     import systems.primitives.scene_files as amp_scenes
     import systems.pulling.scenario as pulling
     import systems.rearrangement.scenario as rearrangement
