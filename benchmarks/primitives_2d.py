@@ -18,22 +18,22 @@ from pathlib import Path
 
 import numpy as np
 
+from benchmarks.thesis_numbers import PRIMITIVES_2D
 from planning.primitives.collision2d import Rect, max_penetration
 from planning.primitives.rrt import Rrt
 from planning.primitives.scenes2d import goal_reached, wrap
 from systems.primitives.problem2d_files import PROBLEMS_DIR, load_problem
-from systems.trials import run_trials
+from systems.sweep import add_sweep_arguments, run_sweep
 
-OUTPUT = Path(__file__).resolve().parent / "results" / "primitives_2d.json"
 TRIALS = {"maze": 31, "narrow-passage": 10, "lift-and-flip": 30}
 # Thesis sections 5.6.3-5.6.5: successes / trials, median and mean seconds over successes.
-THESIS = {"maze": {"successes": 27, "trials": 31, "median_seconds": 127.15},
-          "narrow-passage": {"successes": 1, "trials": 1, "median_seconds": 14.95},
-          "lift-and-flip": {"successes": 30, "trials": 30, "mean_seconds": 5.43}}
+THESIS = PRIMITIVES_2D  # benchmarks/thesis_numbers.py
 
 
-def run_trial(task: tuple[str, int, float], interruption=None) -> dict:
-    name, seed, limit = task
+def trial(task: dict, stop=None) -> dict:
+    """One plan: `task` = {problem, seed, time_limit}; `stop` an Interruption or None."""
+    name, seed, limit = task["problem"], task["seed"], task["time_limit"]
+    interruption = stop
     problem = load_problem(PROBLEMS_DIR / f"{name}.yaml", seed=seed, time_limit=limit)
     stop = (lambda: interruption.requested) if interruption is not None else None
     result = Rrt(problem).plan(stop=stop)
@@ -59,35 +59,34 @@ def summarize(name: str, trials: list[dict], limit: float) -> dict:
             "drake_final_error": None, "thesis": THESIS[name], "per_trial": trials}
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--problems", nargs="+", choices=tuple(TRIALS), default=list(TRIALS))
     parser.add_argument("--trials", type=int, default=None, help="seeds 0..N-1 per problem")
     parser.add_argument("--time-limit", type=float, default=120.0, help="seconds per trial")
-    args = parser.parse_args()
+    add_sweep_arguments(parser)
+    args = parser.parse_args(argv)
+    output = Path(args.results_dir) / "primitives_2d.json"
     rows = {}
-    if OUTPUT.is_file():
-        rows = {r["problem"]: r for r in json.loads(OUTPUT.read_text())["rows"]}
-    interrupted = None
+    if output.is_file():
+        rows = {r["problem"]: r for r in json.loads(output.read_text())["rows"]}
+    tasks = [{"problem": name, "seed": seed, "time_limit": args.time_limit}
+             for name in args.problems
+             for seed in range(TRIALS[name] if args.trials is None else args.trials)]
+    done = run_sweep("primitives_2d", tasks, trial, args)
     for name in args.problems:
-        n = TRIALS[name] if args.trials is None else args.trials
-        tasks = [(name, seed, args.time_limit) for seed in range(n)]
-        done = run_trials(tasks, run_trial, desc=name, label=lambda t: f"{t[0]} seed {t[1]}")
-        if done.results:
-            rows[name] = summarize(name, done.results, args.time_limit)
+        results = [r for task, r in done.pairs if task["problem"] == name]
+        if results:
+            rows[name] = summarize(name, results, args.time_limit)
             r = rows[name]
             print(f"{name}: {r['successes']}/{r['trials']}, median {r['median_seconds']} s, "
                   f"mean {r['mean_seconds']} s (thesis {THESIS[name]})")
-        if done.interrupted:
-            interrupted = done
-            break
-    OUTPUT.parent.mkdir(parents=True, exist_ok=True)
+    output.parent.mkdir(parents=True, exist_ok=True)
     order = [n for n in TRIALS if n in rows]
-    OUTPUT.write_text(json.dumps({"rows": [rows[n] for n in order]}, indent=2,
+    output.write_text(json.dumps({"rows": [rows[n] for n in order]}, indent=2,
                                  default=lambda x: None if isinstance(x, float)
                                  and not math.isfinite(x) else x) + "\n")
-    if interrupted is not None:
-        interrupted.exit_if_interrupted()
+    done.exit_if_interrupted()
 
 
 if __name__ == "__main__":

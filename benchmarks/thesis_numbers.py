@@ -59,10 +59,8 @@ TABLE_4_1_MS = {
 # full-mode search, with "no difference in optimal cost".
 FIGURE_5_2 = {"speedup": 3.0, "same_best_cost": 1.0}
 
-# Sections 5.6.3-5.6.5 (the planar-pushing, pivoting and 3D examples of chapter 5): no
-# benchmark reproduces them yet.
-NOT_YET_SUPPORTED = {
-    "5.6.3": "section 5.6.3",
-    "5.6.4": "section 5.6.4",
-    "5.6.5": "section 5.6.5",
-}
+# Sections 5.6.3-5.6.5 (L1709-1730): Maze 27 of 31 solved, median 127.15 s over the
+# successes; Narrow Passage 14.95 s (one run); Lift and Flip 30 of 30, mean 5.43 s.
+PRIMITIVES_2D = {"maze": {"successes": 27, "trials": 31, "median_seconds": 127.15},
+                 "narrow-passage": {"successes": 1, "trials": 1, "median_seconds": 14.95},
+                 "lift-and-flip": {"successes": 30, "trials": 30, "mean_seconds": 5.43}}
