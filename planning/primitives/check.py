@@ -32,7 +32,14 @@ Failure classes (`CheckReport.failure_class`):
   dissipation (5.11, the LCP 5.21) puts it at the vertex (the whole edge only on the
   diagonal). The class is given only when the LCP with those contacts' forces prescribed (as
   known impulses) reproduces V* and the mode, so the sector rule is the only disagreement.
+- 'improper': the primitive's forces follow the law of a mode it does not realise.
 - 'unexplained': any other failure.
+
+Solver tolerance: the QP's generator multipliers are >= 0 only to ~1e-7, so a palm point that
+carries no force may come out at -1e-7 N. `check_primitive` reads manipulator normal forces
+within ``force_tol`` below 0 as 0 N (a contact that does not push), not as a finger that pulls;
+told -1e-7 N, the LP has no solution (a pulling contact is rejected), which was the cause of
+every former 'unexplained' failure (Box 2 + Palm X / Z).
 """
 
 from __future__ import annotations
@@ -337,8 +344,16 @@ def check_primitive(system: ContactSystem, prim, h: float = FORWARD_H, force_tol
     scale = system.mass * np.linalg.norm(system.gravity)
     bal, cone, comp = residuals(system, v, prim.environment_forces, prim.manipulator_forces)
     own = manipulator_normal is None
-    fn = manipulator_normal_forces(system, prim.manipulator_forces) if own else np.asarray(
-        manipulator_normal, float)
+    if own:
+        # The QP's forces carry its solver tolerance: a finger normal force of -1e-7 N
+        # (OSQP/Clarabel, generators lambda >= 0 only to ~1e-7) is a contact that pushes
+        # with 0 N, not a finger that pulls. Normal forces within the force tolerance below 0
+        # are set to 0 before the LCP and LP are told them; larger negative ones stay (and are
+        # rejected by `consistent_forces`).
+        fn = manipulator_normal_forces(system, prim.manipulator_forces)
+        fn = np.where(fn >= -force_tol * max(1.0, scale), np.maximum(fn, 0.0), fn)
+    else:
+        fn = np.asarray(manipulator_normal, float)
     tol_v = 1e-3 * h * np.linalg.norm(system.gravity) if velocity_tol is None else velocity_tol
     vf = forward_step(system, v, h, fn)
     err = np.inf if vf is None else float(np.linalg.norm(vf - v))

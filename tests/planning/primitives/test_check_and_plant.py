@@ -14,16 +14,17 @@ from pydrake.systems.framework import DiagramBuilder
 
 from planning.primitives import AmpPlanner, ContactSystem, mode_targets
 from planning.primitives.cases3d import CASES, case
-from planning.primitives.check import check_primitive, consistent_forces, forward_step
+from planning.primitives.check import (
+    check_primitive,
+    consistent_forces,
+    forward_step,
+    manipulator_normal_forces,
+)
 
 MU_F, MU_FLOOR, G = 0.8, 0.3, 9.81
 
 
-@pytest.mark.parametrize("name", [
-    pytest.param(c, marks=pytest.mark.xfail(strict=True, reason=(
-        "open: a few proper Box 2 palm primitives (e.g. Palm X '+ 0-0 + 0-0 + + ...', Palm Z "
-        "'+ + 0-0 0-- 0++ + ...') are no solution of the hybrid forward LCP; unexplained")))
-    if c in ("box2_palm_x", "box2_palm_z") else c for c in CASES])
+@pytest.mark.parametrize("name", CASES)
 def test_forward_check_passes_on_optimal_primitives(name):
     """Every proper optimal primitive of a sample of targets passes the hybrid forward check,
     or fails it only by class 'sector_sliding' (rule 5.36 vs maximal dissipation: V* is an
@@ -40,12 +41,29 @@ def test_forward_check_passes_on_optimal_primitives(name):
             if not report.ok:
                 assert report.failure_class == "sector_sliding", (prim.mode, report.messages)
                 assert report.forward == "sector"
-                assert not consistent_forces(planner.system, prim.object_velocity,
-                                             [f @ planner.system.normals[i] for f, i in zip(
-                                                 prim.manipulator_forces,
-                                                 planner.system.manipulator, strict=True)])
+                fn = np.maximum(manipulator_normal_forces(planner.system,
+                                                          prim.manipulator_forces), 0.0)
+                assert not consistent_forces(planner.system, prim.object_velocity, fn)
                 sector += 1
     assert checked >= 10 and sector < checked
+
+
+@pytest.mark.parametrize(("name", "index", "forward"), [
+    ("box2_palm_x", 14, "sector"), ("box2_palm_z", 63, "nonunique")])
+def test_solver_tolerance_finger_force_is_zero_not_pulling(name, index, forward):
+    """The formerly 'unexplained' Box 2 palm failures: one palm point of the QP's optimum has
+    normal force -1e-7 N (solver tolerance). Told to the LP as a pulling finger, V* had no
+    consistent forces; read as 0 N, Palm X's target 14 is sector sliding and Palm Z's target
+    63 a nonunique pass."""
+    planner = AmpPlanner(case(name))
+    prim = planner.plan(mode_targets(planner.lattice)[index], "full").best
+    fn = manipulator_normal_forces(planner.system, prim.manipulator_forces)
+    assert -1e-5 < fn.min() < 0.0
+    assert not consistent_forces(planner.system, prim.object_velocity, fn, sector_rule=True)
+    report = check_primitive(planner.system, prim)
+    assert report.forward == forward
+    assert report.failure_class in (None, "sector_sliding")
+    assert report.ok == (forward == "nonunique")
 
 
 def test_forward_check_rejects_a_wrong_velocity():
