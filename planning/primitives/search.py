@@ -38,6 +38,8 @@ class LatticeGraph:
     rays_below: np.ndarray = None  # (modes, r) bool: ray j lies in the closure of mode m
     units: np.ndarray = None  # (modes, 6) unit sample velocities
     rows: object = None  # the environment ContactRows of the lattice
+    _perp: np.ndarray | None = None  # projector onto the orthogonal complement of L
+    _rays_perp: np.ndarray | None = None
 
     def mode_of(self, v: np.ndarray) -> int | None:
         """The lattice mode whose relative interior holds the twist v (None if not found)."""
@@ -67,6 +69,31 @@ class LatticeGraph:
         scores = self.ray_units @ residual
         masked = np.where(self.rays_below[modes], scores[None, :], -np.inf)
         return masked.max(axis=1) if len(modes) else np.zeros(0)
+
+    def velocity_costs(self, modes: np.ndarray, target: np.ndarray) -> np.ndarray:
+        """min ||V - V_d||^2 over the closed velocity set of each mode (central lattices).
+
+        The velocity and force blocks of Problem 5.3 are independent, so this is the QP's
+        velocity cost whenever the mode's force block is feasible (and a lower bound in any
+        case): the QP only decides feasibility. The closed set is the cone over the mode's
+        rays plus the lineality space L = Zero(L); with V_d's part in L free, the projection
+        is a non-negative least squares over the rays in L's orthogonal complement (a 6-row
+        NNLS, microseconds).
+        """
+        from scipy.optimize import nnls
+
+        if self._perp is None:
+            rows = np.vstack([self.rows.normal, self.rows.tangent.reshape(-1, 6)])
+            _, sv, vt = np.linalg.svd(rows)
+            null = vt[int(np.sum(sv > 1e-9)):]
+            self._perp = np.eye(6) - null.T @ null
+            self._rays_perp = self.ray_units @ self._perp
+        y = self._perp @ np.asarray(target, float)
+        out = np.empty(len(modes))
+        for j, m in enumerate(np.asarray(modes, dtype=np.int64)):
+            b = self._rays_perp[self.rays_below[m]].T
+            out[j] = (nnls(b, y)[1] ** 2) if b.shape[1] else float(y @ y)
+        return out
 
     def cosine(self, m: int, target: np.ndarray) -> float:
         """Cosine between mode m's interior sample velocity and the target."""
@@ -177,7 +204,8 @@ def full_mode(qp: ModeQP, graph: LatticeGraph, target: np.ndarray) -> SearchResu
 
 def adjacent_mode(qp: ModeQP, graph: LatticeGraph, target: np.ndarray,
                   transparent: int = 1, probe: bool = True, first: bool = False,
-                  restarts: int = 2, probe_down: bool = True) -> SearchResult:
+                  restarts: int = 2, probe_down: bool = True, below: int = 1,
+                  around_improper: int = 2) -> SearchResult:
     """Algorithm 9, improved ('adjacent'): a multiplier-pruned ascent over the lattice.
 
     0. Probe (``probe``): solve V_d's own mode; if it is feasible and proper its cost is 0,
@@ -198,8 +226,19 @@ def adjacent_mode(qp: ModeQP, graph: LatticeGraph, target: np.ndarray,
        not a dead end when a mode two levels up is feasible.
     4. Stop when no candidate improves: a local optimum certified with no further QP.
     5. Restarts (``restarts``): climb again from the next-cheapest improving super-faces of
-       Zero(L) (solved modes are shared), then solve the realised modes of improper optima
-       (`_realise`). The best is the cheapest proper primitive of every solved mode.
+       Zero(L) (solved modes are shared), then (``below``) from the cheapest feasible
+       immediate sub-face of V_d's mode not yet climbed, then solve the realised modes of
+       improper optima (`_realise`).
+    6. Around improper optima (``around_improper`` rounds, `_around_improper`): while the
+       cheapest optimum is improper and cheaper than every proper one, solve its unsolved
+       immediate sub- and super-faces that can beat the best proper primitive and climb
+       from the cheapest proper one. The best is the cheapest proper primitive of every
+       solved mode.
+    Velocity costs before QPs (central lattices): the velocity and force blocks of Problem
+    5.3 are independent, so a mode's velocity cost is its projection of V_d
+    (`LatticeGraph.velocity_costs`, an NNLS over its rays) whenever it is feasible; the QP
+    only decides feasibility. Candidates are solved cheapest first and stop at the first
+    feasible one (steps 2, 5, 6): the same choice as solving them all, fewer QPs.
     """
     t0 = time.perf_counter()
     qp.set_target(target)
@@ -212,30 +251,104 @@ def adjacent_mode(qp: ModeQP, graph: LatticeGraph, target: np.ndarray,
             result = _result("adjacent", solve, time.perf_counter() - t0)
             result.path, result.climbs = [top], [[top]]
             return result
-        if top is not None and probe_down:
-            # V_d's mode is infeasible: its immediate sub-faces are the modes nearest to V_d
-            # from below (the top-down side of the lattice, thesis L1624).
-            for m in graph.lattice.subfaces(top, immediate=True):
-                solve(int(m))
+    tops: list[int] = []
+    if top is not None and probe_down:
+        # V_d's mode is infeasible: its immediate sub-faces are the modes nearest to V_d
+        # from below (the top-down side of the lattice, thesis L1624).
+        for m in graph.lattice.subfaces(top, immediate=True):
+            solve(int(m))
+        tops = [m for _, m in sorted(
+            (solve.solved[int(m)].velocity_cost, int(m))
+            for m in graph.lattice.subfaces(top, immediate=True)
+            if solve.solved[int(m)].status == "optimal")]
     climbs: list[list[int]] = []
     starts = [graph.zero]
-    for attempt in range(1 + restarts):
-        if attempt >= len(starts):
-            break
+    attempt, n_below = -1, 0
+    while attempt + 1 < len(starts):
+        attempt += 1
+        if attempt and starts[attempt] in tops:  # below V_d: only from a mode not climbed
+            if n_below >= below or any(starts[attempt] in c for c in climbs):
+                continue
+            n_below += 1
         path = [starts[attempt]]
         _climb(solve, graph, target, starts[attempt], path, transparent, central, first)
         climbs.append(path)
         if attempt == 0:  # restart candidates: the other improving super-faces of Zero(L)
-            cost0 = solve(graph.zero).velocity_cost
-            level1 = sorted((solve.solved[int(v)].velocity_cost, int(v))
-                            for v in graph.supers[graph.zero] if int(v) in solve.solved
-                            and int(v) not in climbs[0]
-                            and solve.solved[int(v)].velocity_cost < cost0 - COST_TOL)
-            starts += [v for _, v in level1]
+            starts += _restarts(solve, graph, target, climbs[0], restarts)
+            starts += [m for m in tops if m not in starts]
     _realise(solve, graph)
+    for _ in range(around_improper):
+        u = _around_improper(solve, graph, target)
+        if u is None:
+            break
+        path = [u]
+        _climb(solve, graph, target, u, path, transparent, central, first)
+        climbs.append(path)
+        _realise(solve, graph)
     result = _result("adjacent", solve, time.perf_counter() - t0)
     result.path, result.climbs = climbs[0], climbs
     return result
+
+
+def _restarts(solve: _Solver, graph: LatticeGraph, target: np.ndarray, climbed: list[int],
+              count: int) -> list[int]:
+    """Up to ``count`` feasible super-faces of Zero(L) off the first climb that improve on
+    Zero, cheapest first. Central lattices: in the order of their velocity cost (known
+    without a QP), solving only until ``count`` are found; otherwise among the solved ones."""
+    cost0 = solve(graph.zero).velocity_cost
+    level1 = [int(v) for v in graph.supers[graph.zero] if int(v) not in climbed]
+    if graph.prune and level1:
+        bound = graph.velocity_costs(np.array(level1), target)
+        out = []
+        for j in np.argsort(bound, kind="stable"):
+            if len(out) >= count or bound[j] >= cost0 - COST_TOL:
+                break
+            prim = solve(level1[j])
+            if prim.status == "optimal" and prim.velocity_cost < cost0 - COST_TOL:
+                out.append(level1[j])
+        return out
+    ranked = sorted((solve.solved[v].velocity_cost, v) for v in level1 if v in solve.solved
+                    and solve.solved[v].velocity_cost < cost0 - COST_TOL)
+    return [v for _, v in ranked][:count]
+
+
+def _around_improper(solve: _Solver, graph: LatticeGraph, target: np.ndarray) -> int | None:
+    """Step 6 of 'adjacent': the neighbours of the cheapest improper optimum.
+
+    When the cheapest optimum so far is improper (mode v, its V* on a sub-face s whose own
+    force block is infeasible) and cheaper than every proper one, the proper primitives of
+    about that cost are v's neighbours: its immediate sub-faces (faces of v's closure, cost
+    >= v's, one may hold the best proper primitive beside the infeasible s) and super-faces
+    (their closures contain V*, so they cost <= v's). The unsolved ones that can beat the
+    best proper primitive (by their velocity cost, known without a QP on central lattices)
+    are solved; a new climb starts at the cheapest proper one of them (or at v when none
+    is). None when there is nothing to do (the best is proper, or every neighbour of
+    the cheaper improper optima was solved already).
+    """
+    opt = sorted((p.velocity_cost, not p.proper, m) for m, p in solve.solved.items()
+                 if p.status == "optimal")
+    if not opt or not opt[0][1]:
+        return None
+    best_proper = min((c for c, imp, _ in opt if not imp), default=np.inf)
+    for cost, _imp, v in opt:
+        if cost >= best_proper - COST_TOL:
+            return None
+        if solve.solved[v].proper:
+            continue
+        near = [int(m) for m in graph.lattice.subfaces(v, immediate=True)] + [
+            int(m) for m in graph.supers[v]]
+        new = np.array([m for m in near if m not in solve.solved], dtype=np.int64)
+        if not len(new):
+            continue
+        if graph.prune:  # only those that can beat the best proper one, cheapest first
+            bound = graph.velocity_costs(new, target)
+            new = new[np.argsort(bound, kind="stable")][np.sort(bound) < best_proper - COST_TOL]
+            if not len(new):
+                continue
+        found = [(solve(int(m)).velocity_cost, int(m)) for m in new]
+        found = [(c, m) for c, m in found if solve.solved[m].proper]
+        return min(found)[1] if found else v
+    return None
 
 
 def _climb(solve: _Solver, graph: LatticeGraph, target: np.ndarray, u: int, path: list[int],
@@ -246,7 +359,7 @@ def _climb(solve: _Solver, graph: LatticeGraph, target: np.ndarray, u: int, path
         cost_u = prim_u.velocity_cost
         residual = target - (prim_u.object_velocity if np.isfinite(cost_u) else 0.0)
         nxt = _first_improvement(solve, graph, graph.supers[u], residual, cost_u, central,
-                                 first)
+                                 first, target)
         frontier = [int(v) for v in graph.supers[u]]
         level = 0
         while nxt is None and level < transparent:
@@ -257,7 +370,7 @@ def _climb(solve: _Solver, graph: LatticeGraph, target: np.ndarray, u: int, path
             if not above:
                 break
             nxt = _first_improvement(solve, graph, np.array(above), residual, cost_u, central,
-                                     first)
+                                     first, target)
             frontier = above
         if nxt is None:
             return u
@@ -295,10 +408,15 @@ def _realise(solve: _Solver, graph: LatticeGraph, limit: int = 3) -> None:
 
 def _first_improvement(solve: _Solver, graph: LatticeGraph, modes: np.ndarray,
                        residual: np.ndarray, cost_u: float, central: bool,
-                       first: bool = True) -> int | None:
+                       first: bool = True, target: np.ndarray | None = None) -> int | None:
     """The first mode of ``modes`` (candidates by potential, ordered by multiplier score)
     whose QP is feasible and cheaper than ``cost_u`` (``first`` False: the cheapest of all
-    candidates); None when there is none."""
+    candidates); None when there is none.
+
+    Central lattices with ``target``: each candidate's velocity cost is known before its QP
+    (`LatticeGraph.velocity_costs`: the QP's cost when feasible), so candidates are solved
+    cheapest first and, for the cheapest feasible one, the first feasible one is it: the
+    remaining candidates are not solved (an exact saving, the same choice as solving all)."""
     modes = np.asarray(modes, dtype=np.int64)
     if not len(modes):
         return None
@@ -306,8 +424,17 @@ def _first_improvement(solve: _Solver, graph: LatticeGraph, modes: np.ndarray,
         keep = graph.potential(modes, residual) > COST_TOL
         modes = modes[keep]
     score = graph.units[modes] @ residual
+    if central and target is not None and len(modes):
+        bound = graph.velocity_costs(modes, target)
+        order = np.lexsort((-score, np.round(bound / COST_TOL)))
+    else:
+        bound = np.full(len(modes), -np.inf)
+        order = np.argsort(-score, kind="stable")
     best, best_cost = None, cost_u - COST_TOL
-    for v in modes[np.argsort(-score, kind="stable")]:
+    for j in order:
+        v = modes[j]
+        if bound[j] >= best_cost:
+            break  # it and every later candidate cost at least best_cost
         prim = solve(int(v))
         if np.isfinite(prim.velocity_cost) and prim.velocity_cost < best_cost:
             if first:
