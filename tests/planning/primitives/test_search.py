@@ -113,3 +113,29 @@ def test_osqp_and_clarabel_agree(name):
             assert a.velocity_cost == pytest.approx(b.velocity_cost, abs=1e-6)
             np.testing.assert_allclose(a.object_velocity, b.object_velocity, atol=1e-4)
     assert failed <= len(planner.lattice) // 30
+
+
+def test_velocity_costs_equal_the_qp_costs_of_feasible_modes(box1_point_z):
+    """The velocity and force blocks are independent: a feasible mode's QP velocity cost is
+    the projection of V_d on its closed velocity set (NNLS over its rays), and that projection
+    is a lower bound for every mode; 'adjacent' orders and stops its candidates by it."""
+    planner, _ = box1_point_z
+    target = mode_targets(planner.lattice)[37]
+    full = planner.plan(target, "full")
+    modes = np.arange(len(planner.lattice))
+    bound = planner.graph.velocity_costs(modes, target)
+    for m, prim in full.search.solved.items():
+        if prim.status == "optimal":
+            assert prim.velocity_cost == pytest.approx(bound[m], abs=1e-6)
+
+
+@pytest.mark.parametrize(("name", "index"), [("box2_point_x", 17), ("box2_palm_x", 66)])
+def test_adjacent_finds_the_full_best_where_it_used_to_miss(name, index):
+    """Box 2 + Point X target 17: the best proper primitive is an immediate sub-face of the
+    cheapest improper optimum (step 6); Box 2 + Palm X target 66: a super-face of the
+    cheapest feasible sub-face of V_d's mode (the restart below V_d)."""
+    planner = AmpPlanner(case(name))
+    target = mode_targets(planner.lattice)[index]
+    full, adj = planner.plan(target, "full"), planner.plan(target, "adjacent")
+    assert adj.best.velocity_cost == pytest.approx(full.best.velocity_cost, abs=1e-7)
+    assert adj.qp_count < full.qp_count
