@@ -156,10 +156,13 @@ def main(argv: list[str] | None = None) -> int:
             "units": "ms per target", "solver": "osqp (Clarabel fallback on failure)",
             "algorithms": {
                 "full": "Algorithm 8, every mode (exact pruning by infeasible generator sets)",
-                "adjacent": "improved Algorithm 9: target probe (+ its sub-faces), ray-potential "
-                            "pruning of super-faces (multiplier test), multiplier order, "
-                            "cheapest candidate, 1 level of transparency through infeasible "
-                            "super-faces, 2 restarts, realised modes of improper optima",
+                "adjacent": "improved Algorithm 9: target probe, ray-potential pruning of "
+                            "super-faces (multiplier test), candidates solved in the order of "
+                            "their velocity cost (NNLS projection, exact when feasible) up to "
+                            "the first feasible one, 1 level of transparency on the climb from "
+                            "Zero, 2 restarts from Zero's super-faces, 1 from the cheapest "
+                            "feasible sub-face of V_d's mode, realised modes of improper "
+                            "optima, neighbours of the cheapest improper optimum",
                 "adjacent_steepest": "previous engineer's steepest ascent over all super-faces",
                 "adjacent_literal": "thesis pseudo-code L1609-1622 read literally"},
             "limit": args.limit}

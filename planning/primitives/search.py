@@ -205,7 +205,8 @@ def full_mode(qp: ModeQP, graph: LatticeGraph, target: np.ndarray) -> SearchResu
 def adjacent_mode(qp: ModeQP, graph: LatticeGraph, target: np.ndarray,
                   transparent: int = 1, probe: bool = True, first: bool = False,
                   restarts: int = 2, probe_down: bool = True, below: int = 1,
-                  around_improper: int = 2) -> SearchResult:
+                  around_improper: int = 2, transparent_restarts: int | None = 0
+                  ) -> SearchResult:
     """Algorithm 9, improved ('adjacent'): a multiplier-pruned ascent over the lattice.
 
     0. Probe (``probe``): solve V_d's own mode; if it is feasible and proper its cost is 0,
@@ -223,7 +224,9 @@ def adjacent_mode(qp: ModeQP, graph: LatticeGraph, target: np.ndarray,
     3. Transparency (``transparent`` levels, default 1): when every candidate is infeasible,
        look through the infeasible ones at their own immediate super-faces (candidates by
        the same test against r), so a rotating mode whose super-faces are all infeasible is
-       not a dead end when a mode two levels up is feasible.
+       not a dead end when a mode two levels up is feasible. Only on the climb from Zero(L)
+       (``transparent_restarts``, default 0, for the later climbs: they rarely need it and it
+       is their most expensive step).
     4. Stop when no candidate improves: a local optimum certified with no further QP.
     5. Restarts (``restarts``): climb again from the next-cheapest improving super-faces of
        Zero(L) (solved modes are shared), then (``below``) from the cheapest feasible
@@ -244,45 +247,55 @@ def adjacent_mode(qp: ModeQP, graph: LatticeGraph, target: np.ndarray,
     qp.set_target(target)
     solve = _Solver(qp, graph)
     central = graph.prune
-    if probe:
-        top = graph.mode_of(target)
-        if top is not None and solve(top).proper:
-            # V_d's own mode is feasible and realises V_d: cost 0, the global optimum.
-            result = _result("adjacent", solve, time.perf_counter() - t0)
-            result.path, result.climbs = [top], [[top]]
-            return result
-    tops: list[int] = []
+    top = graph.mode_of(target) if probe else None
+    if top is not None and solve(top).proper:
+        # V_d's own mode is feasible and realises V_d: cost 0, the global optimum.
+        result = _result("adjacent", solve, time.perf_counter() - t0)
+        result.path, result.climbs = [top], [[top]]
+        return result
+    below_top: list[int] = []
     if top is not None and probe_down:
         # V_d's mode is infeasible: its immediate sub-faces are the modes nearest to V_d
-        # from below (the top-down side of the lattice, thesis L1624).
-        for m in graph.lattice.subfaces(top, immediate=True):
-            solve(int(m))
-        tops = [m for _, m in sorted(
-            (solve.solved[int(m)].velocity_cost, int(m))
-            for m in graph.lattice.subfaces(top, immediate=True)
-            if solve.solved[int(m)].status == "optimal")]
+        # from below (the top-down side of the lattice, thesis L1624). Central lattices: in
+        # the order of their velocity cost, solved only when a restart needs one (step 5);
+        # otherwise all solved now.
+        below_top = [int(m) for m in graph.lattice.subfaces(top, immediate=True)]
+        if central and below_top:
+            bound = graph.velocity_costs(np.array(below_top), target)
+            below_top = [below_top[j] for j in np.argsort(bound, kind="stable")]
+        else:
+            for m in below_top:
+                solve(m)
+            below_top.sort(key=lambda m: solve.solved[m].velocity_cost)
     climbs: list[list[int]] = []
     starts = [graph.zero]
-    attempt, n_below = -1, 0
-    while attempt + 1 < len(starts):
-        attempt += 1
-        if attempt and starts[attempt] in tops:  # below V_d: only from a mode not climbed
-            if n_below >= below or any(starts[attempt] in c for c in climbs):
-                continue
-            n_below += 1
+    see = transparent if transparent_restarts is None else transparent_restarts
+    for attempt in range(1 + restarts):  # Zero(L), then its other improving super-faces
+        if attempt >= len(starts):
+            break
         path = [starts[attempt]]
-        _climb(solve, graph, target, starts[attempt], path, transparent, central, first)
+        _climb(solve, graph, target, starts[attempt], path, see if attempt else transparent,
+               central, first)
         climbs.append(path)
-        if attempt == 0:  # restart candidates: the other improving super-faces of Zero(L)
+        if attempt == 0:
             starts += _restarts(solve, graph, target, climbs[0], restarts)
-            starts += [m for m in tops if m not in starts]
+    n_below = 0
+    for m in below_top:  # the cheapest feasible sub-faces of V_d's mode not yet climbed
+        if n_below >= below:
+            break
+        if any(m in c for c in climbs) or solve(m).status != "optimal":
+            continue
+        n_below += 1
+        path = [m]
+        _climb(solve, graph, target, m, path, see, central, first)
+        climbs.append(path)
     _realise(solve, graph)
     for _ in range(around_improper):
         u = _around_improper(solve, graph, target)
         if u is None:
             break
         path = [u]
-        _climb(solve, graph, target, u, path, transparent, central, first)
+        _climb(solve, graph, target, u, path, see, central, first)
         climbs.append(path)
         _realise(solve, graph)
     result = _result("adjacent", solve, time.perf_counter() - t0)
