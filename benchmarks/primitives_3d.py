@@ -33,6 +33,7 @@ from tqdm import tqdm
 from planning.primitives import AmpPlanner, mode_targets
 from planning.primitives.cases3d import CASES, case, title
 from planning.primitives.check import FAILURE_CLASSES, check_primitive
+from systems.sweep import add_sweep_arguments, run_sweep
 
 RESULTS = Path(__file__).resolve().parent / "results"
 ALGS = ("full", "adjacent", "adjacent_steepest", "adjacent_literal")
@@ -137,17 +138,23 @@ def plot(rows: list[dict], times: list[dict], path: Path) -> None:
     plt.close(fig)
 
 
+def trial(task: dict, stop=None) -> tuple[dict, dict]:
+    """One case of Figure 5-2 (a sweep task: {case, limit})."""
+    return run_case(task["case"], task["limit"])
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cases", nargs="*", default=list(CASES), choices=CASES)
     parser.add_argument("--limit", type=int, default=None, help="targets per case")
-    parser.add_argument("--output", type=Path, default=RESULTS / "primitives_3d.json")
+    parser.add_argument("--output", type=Path, default=None,
+                        help="summary JSON (default: RESULTS-DIR/primitives_3d.json)")
+    add_sweep_arguments(parser, timing=True)
     args = parser.parse_args(argv)
-    rows, times = [], []
-    for name in tqdm(args.cases, desc="Figure 5-2", unit="case"):
-        row, ms = run_case(name, args.limit)
-        rows.append(row)
-        times.append(ms)
+    args.output = args.output or Path(args.results_dir) / "primitives_3d.json"
+    tasks = [{"case": name, "limit": args.limit} for name in args.cases]
+    done = run_sweep("primitives_3d", tasks, trial, args, timing=True, unit="case")
+    rows, times = [r for r, _ in done.results], [t for _, t in done.results]
     print(table(rows))
     args.output.parent.mkdir(parents=True, exist_ok=True)
     plot(rows, times, args.output.with_suffix(".png"))
@@ -168,6 +175,7 @@ def main(argv: list[str] | None = None) -> int:
             "limit": args.limit}
     args.output.write_text(json.dumps({"meta": meta, "rows": rows}, indent=2) + "\n")
     print(f"wrote {args.output}")
+    done.exit_if_interrupted()
     return 0
 
 
