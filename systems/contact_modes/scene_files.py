@@ -32,7 +32,7 @@ from planning.value_checks import NON_NEGATIVE, NON_NEGATIVE_INT, Check, vector
 from systems.errors import ScenarioError
 from systems.models import configure_parser
 from systems.paths import SCENARIOS_DIR
-from systems.scenario_files import FieldLocator
+from systems.scenario_files import FieldLocator, find_file
 from systems.yaml_schema import load_checked, read_checked, read_yaml
 
 SCENES_DIR = SCENARIOS_DIR / "contact_modes"
@@ -104,10 +104,7 @@ class SceneRows:
 
 def resolve_scene_path(name: str) -> Path:
     """A path as given, else `scenarios/contact_modes/<name>[.yaml]`."""
-    for candidate in (Path(name), SCENES_DIR / name, SCENES_DIR / f"{name}.yaml"):
-        if candidate.is_file():
-            return candidate
-    raise ModesSceneError(f"{name}: no such scene file (nor in {SCENES_DIR})")
+    return find_file(name, SCENES_DIR, "scene file")
 
 
 def load_scene(path: str | Path) -> ModesScene:

@@ -39,7 +39,7 @@ from planning.value_checks import (
 from systems.errors import ScenarioError
 from systems.models import configure_parser
 from systems.paths import SCENARIOS_DIR
-from systems.scenario_files import FieldLocator, has_field
+from systems.scenario_files import FieldLocator, find_file, has_field
 from systems.yaml_schema import load_checked, read_checked
 
 SCENES_DIR = SCENARIOS_DIR / "primitives"
@@ -127,10 +127,7 @@ class LoadedScene:
 
 def resolve_scene_path(name: str) -> Path:
     """A path as given, else `scenarios/primitives/<name>[.yaml]`."""
-    for candidate in (Path(name), SCENES_DIR / name, SCENES_DIR / f"{name}.yaml"):
-        if candidate.is_file():
-            return candidate
-    raise PrimitivesSceneError(f"{name}: no such scene file (nor in {SCENES_DIR})")
+    return find_file(name, SCENES_DIR, "scene file")
 
 
 def load_scene(path: str | Path) -> LoadedScene:
