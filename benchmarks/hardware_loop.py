@@ -206,7 +206,10 @@ def hil_summary(result: dict) -> dict:
          if Path(result["bridge_targets"]).is_file() else None,
          "bridge_send_period": send_periods(result["bridge_targets"])
          if Path(result["bridge_targets"]).is_file() else None,
-         "egm_emulator": result.get("egm")}
+         "egm_emulator": result.get("egm"),
+         # Achieved real-time rates: of the emulated world and of the run's Diagram.
+         "realtime_rate": {"world": emu.get("realtime_rate"), "diagram": (
+             m["simulated_time"] / m["wall_time"] if m.get("wall_time") else None)}}
     if body:
         s["final_pose"] = {k: body["final_pose"][k] for k in ("x", "y", "yaw_deg")}
         s["pull_error_m"] = pull_error(body["initial_pose"]["X"], body["final_pose"]["X"])

@@ -61,6 +61,9 @@ task:
   direction_deg: 90.0
   distance: 0.15
   speed: 0.025
+  # Plan from the mean of 30 distinct poses (about 0.3 s): one pose's 0.5 mm noise shifts
+  # the whole pull (benchmarks/hardware_loop.py).
+  pose_samples: 30
 
 simulation_duration: 20.0
 

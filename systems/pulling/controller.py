@@ -1,8 +1,10 @@
 """A Cartesian pulling controller: it lowers the finger into a hole of the tracked body,
 pulls the hole along a path on the table and raises the finger (thesis section 2.6.2).
 
-The controller plans once, when the first pose measurement of the body has arrived: a
-path planner (a straight line, or the convergent-pull planner of `planned_pull.py`) maps
+The controller plans once, from the mean of the first `pose_samples` distinct pose
+measurements of the body (the body lies still until the finger reaches it, so averaging only
+removes the measurement noise, which would otherwise shift the whole pull by one noise
+sample): a path planner (a straight line, or the convergent-pull planner of `planned_pull.py`) maps
 the measured pose to the hole and the path it is pulled along. The output, the desired
 pose of the finger tip, feeds Drake's differential inverse kinematics, whose joint
 positions drive the arm through `abb.position`.
@@ -19,7 +21,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import Context, LeafSystem, State
 
 from hardware.pose_source import PoseMeasurement
-from planning.value_checks import FINITE, NON_NEGATIVE, POSITIVE, vector
+from planning.value_checks import COUNT, FINITE, NON_NEGATIVE, POSITIVE, vector
 
 
 @dc.dataclass
@@ -44,10 +46,13 @@ class FingerMotion:
     # The goal pose of the body, [x, y, yaw_deg], against which the run reports its error
     # (the planned pull plans to it); empty for none.
     goal: list[float] = dc.field(default_factory=list)
+    # The plan is made from the mean of this many distinct pose measurements (distinct
+    # capture stamps) received from start_time on; 1: from the first one.
+    pose_samples: int = 1
 
     __checks__ = {"speed": POSITIVE, "safe_height": FINITE, "contact_height": FINITE,
                   "approach_speed": POSITIVE, "vertical_speed": POSITIVE,
-                  "start_time": NON_NEGATIVE, "goal": vector(0, 3)}
+                  "start_time": NON_NEGATIVE, "goal": vector(0, 3), "pose_samples": COUNT}
 
 
 @dc.dataclass
@@ -76,6 +81,8 @@ def check_finger_motion(task: FingerMotion) -> None:
             f"task.contact_height: expected below safe_height ({task.safe_height}), "
             f"got {task.contact_height}"
         )
+    if not (isinstance(task.pose_samples, int) and task.pose_samples >= 1):
+        raise ValueError(f"task.pose_samples: expected an integer >= 1, got {task.pose_samples}")
     if len(task.goal) not in (0, 3):
         raise ValueError(f"task.goal: expected [x, y, yaw_deg] or [], got {task.goal}")
 
@@ -165,10 +172,23 @@ def plan_tip_motion(
     return CartesianPlan(times, points, phases, path)
 
 
+def mean_pose(poses: list[RigidTransform]) -> RigidTransform:
+    """The mean of nearby poses of a body lying on the table: mean translation, and the
+    first pose's rotation turned about the world z axis by the mean yaw offset."""
+    R0 = poses[0].rotation()
+    yaws = []
+    for X in poses:
+        R = (X.rotation() @ R0.inverse()).matrix()
+        yaws.append(math.atan2(R[1, 0], R[0, 0]))
+    p = np.mean([X.translation() for X in poses], axis=0)
+    return RigidTransform(RotationMatrix.MakeZRotation(float(np.mean(yaws))) @ R0, p)
+
+
 class PullController(LeafSystem):
     """Inputs `pose_measured` (PoseMeasurement of the body) and `abb.position_measured`;
     output `X_WE_desired`, the desired pose of the finger tip. State: the plan (abstract:
-    None, a CartesianPlan or NoPath), made in a periodic event once a pose has arrived."""
+    None, a CartesianPlan or NoPath), made in a periodic event once `task.pose_samples`
+    distinct poses have arrived, and those poses (abstract: a tuple of PoseMeasurement)."""
 
     def __init__(
         self, task: FingerMotion, path_planner: PathPlanner, robot: MultibodyPlant,
@@ -184,6 +204,7 @@ class PullController(LeafSystem):
         self.DeclareAbstractInputPort("pose_measured", AbstractValue.Make(PoseMeasurement()))
         self.DeclareVectorInputPort("abb.position_measured", robot.num_positions())
         self._plan = self.DeclareAbstractState(AbstractValue.Make(None))
+        self._samples = self.DeclareAbstractState(AbstractValue.Make(()))
         self.DeclareAbstractOutputPort(
             "X_WE_desired",
             alloc=lambda: AbstractValue.Make(RigidTransform()),
@@ -204,7 +225,13 @@ class PullController(LeafSystem):
         measurement = self.GetInputPort("pose_measured").Eval(context)
         if not measurement.valid:
             return
-        path = self._path_planner(measurement.pose)
+        samples = context.get_abstract_state(self._samples).get_value()
+        if not samples or measurement.stamp != samples[-1].stamp:
+            samples = (*samples, measurement)
+            state.get_mutable_abstract_state(self._samples).set_value(samples)
+        if len(samples) < self._task.pose_samples:
+            return
+        path = self._path_planner(mean_pose([m.pose for m in samples]))
         if isinstance(path, PullPath):
             path = plan_tip_motion(
                 self._task, context.get_time(), self._tip_position(context), path,

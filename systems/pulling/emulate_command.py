@@ -12,7 +12,8 @@ against it over UDP exactly as against the lab's robot and Motive:
 
 With `--output-dir DIR` it writes `DIR/<time>-emulate-<name>/` with `targets.csv` (every
 EgmSensor target received), `egm.json` (the controller's counters and send periods) and
-`emulator.json` (initial and final true poses of the bodies, NatNet counts).
+`emulator.json` (initial and final true poses of the bodies, NatNet counts, the world's
+achieved real-time rate).
 """
 
 from __future__ import annotations
@@ -186,6 +187,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"emulating {path.name}: EgmRobot to {args.egm_to} at 250 Hz, NatNet "
           f"{args.natnet_version} on 127.0.0.1:{args.natnet_port}", file=sys.stderr, flush=True)
     outcome = run_folder.Advanced()
+    wall_start = time.monotonic()
     try:
         simulator.Initialize()
         outcome = run_folder.simulate(simulator, args.duration, 0.1,
@@ -200,7 +202,11 @@ def run(args: argparse.Namespace) -> int:
             egm.kill()
             egm.wait()
         server.close()
-    result = {"scenario": scenario.name, "time": root.get_time(),
+    wall = time.monotonic() - wall_start
+    # The world's achieved real-time rate (it runs at most at 1; the EGM servo runs in wall
+    # time, so below 1 the world sees the arm move faster than it does on the robot).
+    result = {"scenario": scenario.name, "time": root.get_time(), "wall_time": wall,
+              "realtime_rate": root.get_time() / wall if wall > 0 else None,
               "stop_reason": outcome.stop_reason or "duration reached",
               "egm_exit_code": egm.returncode, "natnet": server.counts,
               "bodies": {name: {"initial_pose": initial[name], "final_pose": pose}

@@ -205,7 +205,9 @@ def _metrics(scenario: PullingScenario, built: PullingDiagram, root, initial: di
 def _task_metrics(scenario, built: PullingDiagram, root, initial: dict, final: dict) -> dict:
     task = scenario.task
     plan = built.controller.plan(built.controller.GetMyContextFromRoot(root))
-    result = {"type": type(task).__name__, "planned": isinstance(plan, CartesianPlan)}
+    # A run stopped before its plan was made (a device stop) did not complete the task.
+    result = {"type": type(task).__name__, "planned": isinstance(plan, CartesianPlan),
+              "completed": False}
     if isinstance(plan, NoPath):
         result["reason"] = plan.reason
     if isinstance(plan, CartesianPlan):

@@ -19,7 +19,7 @@ from benchmarks.hardware_loop import (
 )
 
 # The simulated straight pull (scenarios/straight_pull.yaml) ends the rectangle here.
-SIMULATED_FINAL = (0.5299, 0.1812, 54.68)
+SIMULATED_FINAL = (0.5292, 0.1803, 54.56)
 
 
 def check_like_simulated(summary: dict) -> None:

@@ -93,3 +93,18 @@ def test_plan_waypoints_and_speeds():
     assert plan.times[3] - plan.times[2] == pytest.approx(0.1 / 0.025)
     np.testing.assert_allclose(plan.position(plan.times[2] + 2.0)[:2], [0.6, 0.1] + d / 2)
     np.testing.assert_allclose(plan.position(100.0), plan.points[-1])
+
+
+def test_plan_pose_is_the_mean_of_the_samples():
+    from pydrake.math import RigidTransform, RotationMatrix
+
+    from systems.pulling.controller import check_finger_motion, mean_pose
+
+    poses = [RigidTransform(RotationMatrix.MakeZRotation(0.3 + e), [0.5 + e, 0.05 - e, 0.33])
+             for e in (-0.002, 0.0, 0.002, 0.004)]
+    X = mean_pose(poses)
+    np.testing.assert_allclose(X.translation(), [0.501, 0.049, 0.33], atol=1e-12)
+    np.testing.assert_allclose(X.rotation().matrix(),
+                               RotationMatrix.MakeZRotation(0.301).matrix(), atol=1e-12)
+    with pytest.raises(ValueError, match="task.pose_samples"):
+        check_finger_motion(StraightPull(pose_samples=0))
