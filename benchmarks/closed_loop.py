@@ -70,8 +70,10 @@ def summarize(name: str, trials: list[dict]) -> dict:
     }
 
 
-def merge(rows: list[dict], output: Path = OUTPUT) -> dict:
-    """The output JSON: the rows of this run, and the kept rows of other problems."""
+def merge(rows: list[dict], output: Path | None = None) -> dict:
+    """The output JSON: the rows of this run, and the kept rows of other problems in
+    `output` (default OUTPUT)."""
+    output = OUTPUT if output is None else output
     old = json.loads(output.read_text())["rows"] if output.is_file() else []
     names = {r["problem"] for r in rows}
     kept = [r for r in old if r["problem"] not in names]
