@@ -1,7 +1,8 @@
 """`primitives run [SCENARIO]`: simulate a scenario and write its run folder.
 
 The kind of scenario is told by its fields: one with `primitive_task:` (or whose base has
-one) is a primitives scenario (`systems.primitives`), one with `problem:` a closed-loop
+one) is a primitives scenario (`systems.primitives`), one with `plan2d:` a 2D plan executed in
+Drake (`systems.primitives.execute2d`), one with `problem:` a closed-loop
 rearrangement scenario (`systems.rearrangement`), any other a pulling scenario
 (`systems.pulling`). Each kind is loaded and checked before anything is built.
 """
@@ -27,7 +28,8 @@ DESCRIPTION = ("Simulate a scenario (a YAML file; see scenarios/ and the README)
                "or 143 after writing the run so far when interrupted (SIGINT, SIGTERM).")
 SUMMARY_FIELDS = ("simulated_time", "wall_time", "task", "success", "objects_at_goal",
                   "travel_xy", "peak_tilt_deg", "final_tilt_deg", "solves",
-                  "fraction_at_goal", "pushes", "top_contacts", "stop_reason")
+                  "fraction_at_goal", "pushes", "top_contacts", "final_error_from_plan",
+                  "final_error_from_goal", "drake_goal_met", "stop_reason")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -49,6 +51,8 @@ KINDS = (
     # whose marker the file (or its base chain) sets wins; None marks the default kind.
     ("primitive_task", "systems.primitives.scenario:load_primitives_scenario",
      "systems.primitives.run:run_primitives"),
+    ("plan2d", "systems.primitives.scenario2d:load_execute2d_scenario",
+     "systems.primitives.execute2d:run_execute2d"),
     ("problem", "systems.rearrangement.scenario:load_rearrangement_scenario",
      "systems.rearrangement.run:run_rearrangement"),
     (None, "systems.pulling.scenario:load_scenario", "systems.pulling.run:run_scenario"),
