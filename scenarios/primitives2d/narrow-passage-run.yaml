@@ -21,6 +21,7 @@ finger:
   kp: 1.0e5
   kd: 600.0
   carriage_mass: 1.0
+  force_limit: 100.0
   clearance: 0.05
   lift_height: 1.0
   transit_speed: 2.0

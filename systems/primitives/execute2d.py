@@ -70,6 +70,7 @@ from systems.scenario_files import dump_scenario
 log = logging.getLogger(__name__)
 
 CHUNK = 0.5  # simulated seconds between progress updates
+MAX_RECOVERIES = 20  # failed SAP solves a run goes on from
 OBJECT = "object"
 FINGERS = "fingers"
 OBJECT_COLOR = (0.6, 0.6, 0.6, 1.0)
@@ -231,7 +232,7 @@ def build_world(problem: Problem2D, plan: PlanResult, scenario: Execute2DScenari
                                           SpatialInertia.SolidSphereWithMass(
                                               f.carriage_mass, f.radius))
             joint = plant.AddJoint(PrismaticJoint(name, parent, carriage.body_frame(), axis))
-            plant.AddJointActuator(name, joint).set_controller_gains(
+            plant.AddJointActuator(name, joint, f.force_limit).set_controller_gains(
                 PdControllerGains(p=f.kp, d=f.kd))
             parent = carriage.body_frame()
         sphere = Sphere(f.radius)
@@ -321,8 +322,21 @@ def execute(problem: Problem2D, plan: PlanResult, scenario: Execute2DScenario,
     if meshcat is not None:
         meshcat.StartRecording()
     simulator.Initialize()
+
+    def recover(error: RuntimeError, count: int) -> bool:
+        """A failed SAP solve: every body at rest where it is (the object is damping-
+        dominated, quasi-static: it stops within a step anyway) and on from the last step
+        that converged; more than MAX_RECOVERIES stop the run."""
+        if "SAP" not in str(error) or count > MAX_RECOVERIES:
+            return False
+        world.plant.SetVelocities(plant_context, np.zeros(world.plant.num_velocities()))
+        simulator.Initialize()
+        log.warning("t = %.2f s: the contact solver failed to converge; bodies put at rest "
+                    "(recovery %d of at most %d)", root.get_time(), count, MAX_RECOVERIES)
+        return True
+
     outcome = run_folder.simulate(simulator, duration, CHUNK, interruption=interruption,
-                                  progress=progress)
+                                  progress=progress, recover=recover)
     final = world.plant.GetPositions(plant_context, model).copy()
     logged = world.object_log.FindLog(root)
     times, states = logged.sample_times(), logged.data().T
@@ -356,6 +370,7 @@ def execution_metrics(problem: Problem2D, plan: PlanResult, ex: Execution) -> di
         "success": bool(plan.success and ex.goal_met),
         "simulated_time": ex.simulated_time,
         "stop_reason": ex.outcome.stop_reason or "plan executed",
+        "solver_recoveries": len(ex.outcome.recoveries),
     }
 
 

@@ -69,6 +69,8 @@ class Finger2DSpec:
     kp: float = 1.0e5
     kd: float = 6.0e2
     carriage_mass: float = 1.0
+    # Largest force of each gantry joint, N (bounds the push when the plan and Drake part).
+    force_limit: float = 100.0
     # A finger change: back off this far from the face, lift to `lift_height` above the
     # object's mid-plane, move over the new contact, lower and approach.
     clearance: float = 0.05
@@ -77,8 +79,8 @@ class Finger2DSpec:
     transit_speed: float = 2.0
 
     __checks__ = {"radius": POSITIVE, "preload": NON_NEGATIVE, "kp": POSITIVE, "kd": POSITIVE,
-                  "carriage_mass": POSITIVE, "clearance": POSITIVE, "lift_height": POSITIVE,
-                  "transit_speed": POSITIVE}
+                  "carriage_mass": POSITIVE, "force_limit": POSITIVE_OR_INF,
+                  "clearance": POSITIVE, "lift_height": POSITIVE, "transit_speed": POSITIVE}
 
 
 @dc.dataclass

@@ -1,0 +1,79 @@
+"""Open-loop Drake execution of 2D plans (`systems.primitives.execute2d`): an easy maze plan
+executed in Drake ends near the plan's last pose and within the goal tolerance; `primitives
+run` of a 2D run scenario writes its run folder; bad run scenarios exit 2 with one line."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from systems.cli import main as primitives
+from systems.primitives.execute2d import execute, pair_friction, plan_problem, schedule
+from systems.primitives.problem2d_files import PROBLEMS_DIR
+from systems.primitives.scenario2d import load_execute2d_scenario
+
+MAZE_RUN = PROBLEMS_DIR / "maze-run.yaml"
+# Maze seed 0 plans in ~3 s (a 372-pose path, 13 finger changes) and executes 45 simulated
+# seconds in ~4 s; measured final error from the plan's last pose 0.027 / 0.009 rad.
+FINAL_POSITION_BOUND = 0.1
+FINAL_ANGLE_BOUND = 0.1
+
+
+def test_pair_friction_gives_the_problem_friction():
+    o, f, w = pair_friction(0.8, 0.3)
+    assert 2 * o * f / (o + f) == pytest.approx(0.8)
+    assert 2 * o * w / (o + w) == pytest.approx(0.3)
+
+
+def test_easy_maze_plan_executes_in_drake():
+    scenario = load_execute2d_scenario(MAZE_RUN)
+    problem, plan = plan_problem(scenario)
+    assert plan.success
+    sched = schedule(problem, plan, scenario)
+    assert np.all(np.diff(sched.times) > 0)
+    ex = execute(problem, plan, scenario)
+    assert ex.outcome.stop_reason == ""
+    assert ex.error_from_plan[0] < FINAL_POSITION_BOUND, ex.error_from_plan
+    assert ex.error_from_plan[1] < FINAL_ANGLE_BOUND, ex.error_from_plan
+    assert ex.goal_met, ex.error_from_goal
+    assert ex.max_deviation < 0.2
+
+
+def test_run_writes_the_run_folder(tmp_path: Path, capsys):
+    code = primitives(["run", str(MAZE_RUN), "--duration", "2.0", "--output-dir",
+                       str(tmp_path), "--quiet"])
+    assert code == 0
+    folder = Path(json.loads(capsys.readouterr().out)["run_folder"])
+    for name in ("scenario.yaml", "metrics.json", "trajectory.csv", "plan.json", "replay.html",
+                 "run.log"):
+        assert (folder / name).is_file(), name
+    metrics = json.loads((folder / "metrics.json").read_text())
+    assert metrics["simulated_time"] == pytest.approx(2.0, abs=0.01)
+    assert metrics["plan"]["success"] and metrics["stop_reason"] == "plan executed"
+    assert len(metrics["final_error_from_plan"]) == 2 and "drake_goal_met" in metrics
+    with (folder / "trajectory.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    assert {"t", "x", "y", "theta", "plan_x", "finger0_x_command", "finger0_x_measured"
+            } <= set(rows[0])
+    assert float(rows[-1]["t"]) == pytest.approx(2.0, abs=0.03)
+
+
+@pytest.mark.parametrize("text, expected", [
+    ("plan2d:\n  problem: lift-and-flip\n", "plan2d.problem: expected a top-down problem"),
+    ("plan2d:\n  problem: nowhere\n", "plan2d.problem: nowhere: no such problem"),
+    ("plan2d:\n  problem: maze\nspeed: -1\n", "speed: expected a positive number"),
+    ("plan2d:\n  problem: maze\nfinger:\n  preload: 0.5\n", "finger.preload: expected less"),
+    ("plan2d:\n  problem: maze\n  seed: -3\n", "plan2d.seed: expected a seed >= 0"),
+])
+def test_bad_run_scenario_exits_2_with_one_line(tmp_path: Path, capsys, text, expected):
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    code = primitives(["run", str(path), "--output-dir", str(tmp_path / "runs"), "--quiet"])
+    assert code == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and expected in err, err
+    assert not (tmp_path / "runs").exists() or not any((tmp_path / "runs").iterdir())
