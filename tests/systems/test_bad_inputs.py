@@ -25,6 +25,7 @@ from systems.contact_modes.scene_files import ModesScene, load_scene, scene_rows
 from systems.paths import SCENARIOS_DIR
 from systems.primitives.problem2d_files import Problem2DFile
 from systems.primitives.scenario import PrimitivesScenario
+from systems.primitives.scenario2d import Execute2DScenario
 from systems.primitives.scene_files import PrimitivesScene
 from systems.pulling.scenario import PullingScenario
 from systems.rearrangement.scenario import RearrangementScenario
@@ -39,7 +40,11 @@ PRIMITIVE_RUNS = sorted(p for p in (SCENARIOS_DIR / "primitives").glob("*.yaml")
                         if has_field(p, "primitive_task"))
 AMP_SCENES = sorted(p for p in (SCENARIOS_DIR / "primitives").glob("*.yaml")
                     if not has_field(p, "primitive_task"))
-PROBLEMS_2D = sorted((SCENARIOS_DIR / "primitives2d").glob("*.yaml"))
+PROBLEMS_2D = sorted(p for p in (SCENARIOS_DIR / "primitives2d").glob("*.yaml")
+                     if not has_field(p, "plan2d"))
+# 2D plans executed in Drake (`plan2d:`, systems.primitives.scenario2d).
+RUNS_2D = sorted(p for p in (SCENARIOS_DIR / "primitives2d").glob("*.yaml")
+                 if has_field(p, "plan2d"))
 LINE = re.compile(r"^error: \S+:\d+: ")  # error: file:line: ...
 
 
@@ -343,6 +348,7 @@ def _check_of(root: type, node_root: yaml.Node, path: list) -> tuple[object, obj
 # Fields whose value is a name that must exist (or a file): an unknown one is invalid.
 NAME_FIELDS = re.compile(r"^(task\.body|task\.hole|task\.holes\[\d+\]|pose_source\.bodies\[\d+\]"
                          r"|arm_driver\.model_name|support_pads\[\d+\]\.body|problem"
+                         r"|plan2d\.problem"
                          r"|goals\[\d+\]\.object_class|locked_joints\[\d+\]"
                          r"|directives\[\d+\]\.add_model\.file)$")
 # Fields whose every value is valid whatever the mutation's kind (free text).
@@ -383,6 +389,7 @@ def _cases() -> list[tuple[str, Path, type]]:
     files += [("scenario", p, PrimitivesScenario) for p in PRIMITIVE_RUNS]
     files += [("amp-scene", p, PrimitivesScene) for p in AMP_SCENES]
     files += [("problem2d", p, Problem2DFile) for p in PROBLEMS_2D]
+    files += [("scenario", p, Execute2DScenario) for p in RUNS_2D]
     return files
 
 
