@@ -11,10 +11,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from planning.primitives.rrt import PathPoint, PlanResult, finger_world, integrate
+from planning.primitives.scenes2d import maze_problem
 from systems.cli import main as primitives
 from systems.primitives.execute2d import execute, pair_friction, plan_problem, schedule
 from systems.primitives.problem2d_files import PROBLEMS_DIR
-from systems.primitives.scenario2d import load_execute2d_scenario
+from systems.primitives.scenario2d import Execute2DScenario, load_execute2d_scenario
 
 MAZE_RUN = PROBLEMS_DIR / "maze-run.yaml"
 # Maze seed 0 plans in ~3 s (a 372-pose path, 13 finger changes) and executes 45 simulated
@@ -27,6 +29,26 @@ def test_pair_friction_gives_the_problem_friction():
     o, f, w = pair_friction(0.8, 0.3)
     assert 2 * o * f / (o + f) == pytest.approx(0.8)
     assert 2 * o * w / (o + w) == pytest.approx(0.3)
+
+
+@pytest.mark.parametrize("force", [(0.3, 1.0), (0.75, 1.0)])
+def test_free_pushing_matches_the_limit_surface(force):
+    """No walls: a push at a fixed body point with a fixed body-frame force, integrated with
+    the planner's model v = A f, ends in Drake (the planar joint's damping D = c A^-1) within
+    0.05 of the model's pose after 7.5 units of travel (measured 0.02 / 0.002 rad)."""
+    problem = maze_problem(0).with_(walls=(), start=np.zeros(3), goal=np.array([0, 2.0, 0]))
+    a, fingers, pose = np.array([1.0, 1.0, 0.2]), ((0, 0.25),), np.zeros(3)
+    path = [PathPoint(pose.copy(), fingers, np.zeros((1, 2)))]
+    for _ in range(150):
+        p, _ = finger_world(problem.size, pose, fingers)
+        c, s = np.cos(pose[2]), np.sin(pose[2])
+        f = np.array([[c, -s], [s, c]]) @ np.array(force)
+        r = p[0] - pose[:2]
+        v = a * np.array([f[0], f[1], r[0] * f[1] - r[1] * f[0]])
+        pose = integrate(pose, v / np.linalg.norm(v[:2]), 0.05)
+        path.append(PathPoint(pose.copy(), fingers, np.zeros((1, 2))))
+    ex = execute(problem, PlanResult(True, 0.0, 0, 0, path, pose), Execute2DScenario())
+    assert ex.error_from_plan[0] < 0.05 and ex.error_from_plan[1] < 0.01, ex.error_from_plan
 
 
 def test_easy_maze_plan_executes_in_drake():
