@@ -22,7 +22,8 @@ from pydrake.geometry import Meshcat
 from pydrake.math import RigidTransform
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
-from hardware.pose_source import planar_pose
+from hardware.arm_driver import SimAbbDriver
+from hardware.pose_source import SimOptiTrack, planar_pose
 from planning.pulling.planner import ContactModel
 from systems import run_folder
 from systems.devices import close_devices, device_status, device_stop_reason
@@ -178,14 +179,20 @@ def _metrics(scenario: PullingScenario, built: PullingDiagram, root, initial: di
              wall: float) -> dict:
     final = _true_poses(built, root)
     station_context = built.station.diagram.GetMyContextFromRoot(root)
+    # With real devices the plant is only a picture: the bodies' true poses are unknown, and
+    # the task is judged on the last measured poses instead.
+    simulated = (isinstance(scenario.arm_driver, SimAbbDriver)
+                 and isinstance(scenario.pose_source, SimOptiTrack))
     bodies = {}
-    for name, X in final.items():
+    for name in list(final):
         measured = built.station.diagram.GetOutputPort(f"{name}.pose_measured").Eval(
             station_context
         )
+        if not simulated and measured.valid:
+            final[name] = measured.pose
         bodies[name] = {
             "initial_pose": _pose_dict(initial[name]),
-            "final_pose": _pose_dict(X),
+            "final_pose": _pose_dict(final[name]) if simulated or measured.valid else None,
             "final_pose_measured": _pose_dict(measured.pose) if measured.valid else None,
         }
     sent, dropped = built.station.pose_source.packet_counts(
@@ -193,6 +200,8 @@ def _metrics(scenario: PullingScenario, built: PullingDiagram, root, initial: di
     )
     return {
         "scenario": scenario.name,
+        "pose_basis": "true (simulated world)" if simulated else
+                      "measured (real or emulated devices: the plant is only a picture)",
         "simulated_time": root.get_time(),
         "wall_time": wall,
         "bodies": bodies,

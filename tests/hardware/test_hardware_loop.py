@@ -37,8 +37,16 @@ def check_like_simulated(summary: dict) -> None:
 
 @pytest.mark.slow
 def test_straight_pull_over_the_emulators(tmp_path):
-    summary = hil_summary(run_hil(tmp_path))
+    result = run_hil(tmp_path)
+    summary = hil_summary(result)
     check_like_simulated(summary)
+    # The run's own record is judged on the measured poses (its plant is only a picture),
+    # and they agree with the emulated world's true final pose.
+    metrics = result["metrics"]
+    assert metrics["pose_basis"].startswith("measured")
+    run_final = metrics["bodies"]["rectangle"]["final_pose"]
+    assert abs(run_final["x"] - summary["final_pose"]["x"]) < 0.003
+    assert abs(run_final["y"] - summary["final_pose"]["y"]) < 0.003
     assert summary["abb_status"]["rejected"] == 0
     assert summary["pose_source"]["frames"] > 100
 
