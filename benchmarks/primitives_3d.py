@@ -170,7 +170,7 @@ def main(argv: list[str] | None = None) -> int:
                             "Zero, 2 restarts from Zero's super-faces, 1 from the cheapest "
                             "feasible sub-face of V_d's mode, realised modes of improper "
                             "optima, neighbours of the cheapest improper optimum",
-                "adjacent_steepest": "previous engineer's steepest ascent over all super-faces",
+                "adjacent_steepest": "steepest ascent over every super-face (reference)",
                 "adjacent_literal": "thesis pseudo-code L1609-1622 read literally"},
             "limit": args.limit}
     args.output.write_text(json.dumps({"meta": meta, "rows": rows}, indent=2) + "\n")
