@@ -4,7 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from pydrake.multibody.parsing import Parser
+from pydrake.multibody.parsing import ModelDirectives, Parser, ProcessModelDirectives
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
+from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from systems.paths import MODELS_DIR
 
@@ -24,3 +26,22 @@ def configure_parser(parser: Parser) -> Parser:
     if not package_map.Contains(PACKAGE_NAME):
         package_map.Add(PACKAGE_NAME, str(models_dir()))
     return parser
+
+
+def model_diagram(directives: list, meshcat=None) -> tuple[Diagram, MultibodyPlant]:
+    """The finalized continuous plant (and scene graph) of model `directives` (files already
+    resolved) in a Diagram; with `meshcat`, drawn too. Drake's parse errors raise ValueError
+    with its message on one line."""
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlantSceneGraph(builder, 0.0)
+    parser = configure_parser(Parser(plant))
+    try:
+        ProcessModelDirectives(ModelDirectives(directives=directives), plant, parser)
+        plant.Finalize()
+    except Exception as e:  # noqa: BLE001 - Drake's parser raises RuntimeError.
+        raise ValueError(" ".join(str(e).split())) from None
+    if meshcat is not None:
+        from pydrake.visualization import AddDefaultVisualization
+
+        AddDefaultVisualization(builder, meshcat)
+    return builder.Build(), plant

@@ -12,12 +12,7 @@ from pathlib import Path
 import numpy as np
 from pydrake.multibody.parsing import (
     ModelDirective,
-    ModelDirectives,
-    Parser,
-    ProcessModelDirectives,
 )
-from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
-from pydrake.systems.framework import DiagramBuilder
 
 from planning.contact_modes import (
     ContactRows,
@@ -30,7 +25,7 @@ from planning.contact_modes.drake_rows import (
 )
 from planning.value_checks import NON_NEGATIVE, NON_NEGATIVE_INT, Check, vector
 from systems.errors import ScenarioError
-from systems.models import configure_parser
+from systems.models import model_diagram
 from systems.paths import SCENARIOS_DIR
 from systems.scenario_files import FieldLocator, find_file
 from systems.yaml_schema import load_checked, read_checked, read_yaml
@@ -242,20 +237,11 @@ def _raw_rows(scene: ModesScene, path: Path, k_override: int | None) -> SceneRow
 
 def build_model_scene(scene: ModesScene, path: Path, meshcat=None):
     """(diagram, plant, plant context) of a model scene; with ``meshcat``, a visualizer too."""
-    builder = DiagramBuilder()
-    plant, _ = AddMultibodyPlantSceneGraph(builder, 0.0)
-    parser = configure_parser(Parser(plant))
     directives = [_resolved(d, path, i) for i, d in enumerate(scene.directives)]
     try:
-        ProcessModelDirectives(ModelDirectives(directives=directives), plant, parser)
-        plant.Finalize()
-    except Exception as e:  # noqa: BLE001 - Drake's parser raises RuntimeError.
-        raise _error(path, "directives", " ".join(str(e).split())) from None
-    if meshcat is not None:
-        from pydrake.visualization import AddDefaultVisualization
-
-        AddDefaultVisualization(builder, meshcat)
-    diagram = builder.Build()
+        diagram, plant = model_diagram(directives, meshcat)
+    except ValueError as e:
+        raise _error(path, "directives", str(e)) from None
     context = diagram.CreateDefaultContext()
     plant_context = plant.GetMyMutableContextFromRoot(context)
     for name in scene.locked_joints:

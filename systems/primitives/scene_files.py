@@ -20,12 +20,7 @@ from pathlib import Path
 import numpy as np
 from pydrake.multibody.parsing import (
     ModelDirective,
-    ModelDirectives,
-    Parser,
-    ProcessModelDirectives,
 )
-from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
-from pydrake.systems.framework import DiagramBuilder
 
 from planning.primitives.system import KINDS, ContactSystem
 from planning.value_checks import (
@@ -37,7 +32,7 @@ from planning.value_checks import (
     vector,
 )
 from systems.errors import ScenarioError
-from systems.models import configure_parser
+from systems.models import model_diagram
 from systems.paths import SCENARIOS_DIR
 from systems.scenario_files import FieldLocator, find_file, has_field
 from systems.yaml_schema import load_checked, read_checked
@@ -216,21 +211,11 @@ def _point_system(scene: PrimitivesScene, where: FieldLocator) -> ContactSystem:
 
 def build_model_plant(scene: PrimitivesScene, path: Path, meshcat=None):
     """(diagram, plant, root context) of a `directives` scene; with ``meshcat``, drawn."""
-    builder = DiagramBuilder()
-    plant, _ = AddMultibodyPlantSceneGraph(builder, 0.0)
-    parser = configure_parser(Parser(plant))
     directives = [_resolved(d, path, i) for i, d in enumerate(scene.directives)]
     try:
-        ProcessModelDirectives(ModelDirectives(directives=directives), plant, parser)
-        plant.Finalize()
-    except Exception as e:  # noqa: BLE001 - Drake's parser raises RuntimeError.
-        raise PrimitivesSceneError(f"{path}: directives: {' '.join(str(e).split())}"
-                                   ) from None
-    if meshcat is not None:
-        from pydrake.visualization import AddDefaultVisualization
-
-        AddDefaultVisualization(builder, meshcat)
-    diagram = builder.Build()
+        diagram, plant = model_diagram(directives, meshcat)
+    except ValueError as e:
+        raise PrimitivesSceneError(f"{path}: directives: {e}") from None
     return diagram, plant, diagram.CreateDefaultContext()
 
 
