@@ -27,7 +27,7 @@ from planning.value_checks import NON_NEGATIVE, NON_NEGATIVE_INT, Check, vector
 from systems.errors import ScenarioError
 from systems.models import model_diagram
 from systems.paths import SCENARIOS_DIR
-from systems.scenario_files import FieldLocator, find_file
+from systems.scenario_files import FieldLocator, find_file, resolve_model_file
 from systems.yaml_schema import load_checked, read_checked, read_yaml
 
 SCENES_DIR = SCENARIOS_DIR / "contact_modes"
@@ -256,14 +256,13 @@ def _resolved(directive: ModelDirective, path: Path, i: int) -> ModelDirective:
     """Relative model files made absolute (file:// URLs); missing files are errors."""
     for kind in ("add_model", "add_directives"):
         item = getattr(directive, kind)
-        if item is None or item.file.startswith("package://"):
+        if item is None:
             continue
-        file = Path(item.file.removeprefix("file://"))
-        file = file if file.is_absolute() else (path.parent / file).resolve()
-        if not file.is_file():
-            raise _error(path, f"directives[{i}].{kind}.file", f"expected a model file, got "
-                         f"'{item.file}' (no such file {file})")
-        item.file = f"file://{file}"
+        try:
+            item.file = resolve_model_file(item.file, path)
+        except ValueError as e:
+            raise _error(path, f"directives[{i}].{kind}.file",
+                         f"expected a model file, got '{item.file}' ({e})") from None
     return directive
 
 

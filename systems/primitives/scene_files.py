@@ -34,7 +34,7 @@ from planning.value_checks import (
 from systems.errors import ScenarioError
 from systems.models import model_diagram
 from systems.paths import SCENARIOS_DIR
-from systems.scenario_files import FieldLocator, find_file, has_field
+from systems.scenario_files import FieldLocator, find_file, has_field, resolve_model_file
 from systems.yaml_schema import load_checked, read_checked
 
 SCENES_DIR = SCENARIOS_DIR / "primitives"
@@ -222,14 +222,12 @@ def build_model_plant(scene: PrimitivesScene, path: Path, meshcat=None):
 def _resolved(directive: ModelDirective, path: Path, i: int) -> ModelDirective:
     for kind in ("add_model", "add_directives"):
         item = getattr(directive, kind)
-        if item is None or item.file.startswith("package://"):
+        if item is None:
             continue
-        file = Path(item.file.removeprefix("file://"))
-        file = file if file.is_absolute() else (path.parent / file).resolve()
-        if not file.is_file():
-            raise PrimitivesSceneError(f"{path}: directives[{i}].{kind}.file: no such file "
-                                       f"'{file}'")
-        item.file = f"file://{file}"
+        try:
+            item.file = resolve_model_file(item.file, path)
+        except ValueError as e:
+            raise PrimitivesSceneError(f"{path}: directives[{i}].{kind}.file: {e}") from None
     return directive
 
 
