@@ -14,6 +14,7 @@ contact; that is `CONTACT_DISTANCE` here.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -120,6 +121,59 @@ def penetration(a: Rect, b: Rect) -> float:
 def max_penetration(obj: Rect, walls: list[Rect]) -> float:
     """Largest penetration of ``obj`` into any wall (-inf without walls)."""
     return max((penetration(obj, w) for w in walls), default=-np.inf)
+
+
+class WallSet:
+    """Walls with their corners, axes and projections stacked, for the two checks a planner
+    makes at every pose: the object's penetration into each wall (`penetration`, vectorised
+    over walls) and the signed distances of points (fingers) to each wall (the distances of
+    `signed_distance`). Same arithmetic as those functions, one numpy pass for all walls."""
+
+    def __init__(self, walls: list[Rect]):
+        self.walls = list(walls)
+        k = len(self.walls)
+        self.centres = np.array([[w.cx, w.cy] for w in self.walls]).reshape(k, 2)
+        self.halves = np.array([w.half for w in self.walls]).reshape(k, 2)
+        self.rots = np.array([rotation(w.theta) for w in self.walls]).reshape(k, 2, 2)
+        self._corner_list = [[tuple(map(float, p)) for p in w.corners()] for w in self.walls]
+        self._axis_list = [[tuple(map(float, a)) for a in w.axes()] for w in self.walls]
+        self._proj_list = [[(float(p[0, i]), float(p[1, i])) for i in range(2)]
+                           for p in (w._projections for w in self.walls)]
+
+    def penetrations(self, pose, size, idx=None) -> list[float]:
+        """`penetration(Rect.at(pose, size), wall)` for the walls ``idx`` (all by default):
+        the same separating-axis arithmetic in plain floats (a rectangle has 4 corners, and
+        numpy's per-call overhead is larger than the work)."""
+        x, y, th = float(pose[0]), float(pose[1]), float(pose[2])
+        c, s = math.cos(th), math.sin(th)
+        hw, hh = float(size[0]) / 2.0, float(size[1]) / 2.0
+        corners = [(x + c * a - s * b, y + s * a + c * b)
+                   for a, b in ((-hw, -hh), (hw, -hh), (hw, hh), (-hw, hh))]
+        axes = ((c, s), (-s, c))
+        own = [(ax[0] * x + ax[1] * y - r, ax[0] * x + ax[1] * y + r)
+               for ax, r in zip(axes, (hw, hh), strict=True)]
+        out = []
+        for k in range(len(self.walls)) if idx is None else idx:
+            best = math.inf
+            for (ux, uy), (lo, hi) in zip(axes, own, strict=True):  # wall along object axes
+                pr = [ux * px + uy * py for px, py in self._corner_list[k]]
+                best = min(best, hi - min(pr), max(pr) - lo)
+            for (ux, uy), (lo, hi) in zip(self._axis_list[k], self._proj_list[k],
+                                          strict=True):  # object along wall axes
+                pr = [ux * px + uy * py for px, py in corners]
+                best = min(best, hi - min(pr), max(pr) - lo)
+            out.append(best)
+        return out
+
+    def distances(self, points: np.ndarray, idx=None) -> np.ndarray:
+        """(k, n) signed distances of ``points`` to the walls ``idx`` (< 0 inside)."""
+        sel = slice(None) if idx is None else np.asarray(idx, int)
+        pts = np.asarray(points, float).reshape(-1, 2)
+        local = np.einsum("kni,kij->knj", pts[None] - self.centres[sel][:, None],
+                          self.rots[sel])
+        q = np.abs(local) - self.halves[sel][:, None]
+        outside = np.sqrt((np.maximum(q, 0.0) ** 2).sum(axis=2))
+        return outside + np.minimum(q.max(axis=2), 0.0)
 
 
 @dataclass(frozen=True)

@@ -155,12 +155,42 @@ class Primitive2D:
         return self.status == "optimal" and self.realized_mode == self.mode
 
 
+def velocity_rows(system: PlanarSystem) -> np.ndarray:
+    """(3 n_env, 3): the environment contacts' normal rows, then their tangent rows."""
+    rows = system.rows()
+    return np.vstack([rows.normal, rows.tangent.reshape(-1, 3)])
+
+
+def qp_shape(system: PlanarSystem) -> tuple:
+    """What fixes the structure of a contact state's program (everything but coefficients):
+    one `PlanarQP` serves every state of the same shape through `PlanarQP.update`."""
+    return (system.kind, system.n_env, system.n_fingers, bool(np.isfinite(system.force_max)),
+            tuple(system.limit_surface), tuple(system.weights))
+
+
+class QpPool:
+    """One `PlanarQP` per `qp_shape`, reused (updated) for every contact state of that shape:
+    a planner solves thousands of small programs and building each costs more than solving
+    it."""
+
+    def __init__(self, solver: str = "osqp"):
+        self.solver = solver
+        self.qps: dict[tuple, PlanarQP] = {}
+
+    def get(self, system: PlanarSystem) -> PlanarQP:
+        key = qp_shape(system)
+        qp = self.qps.get(key)
+        if qp is None:
+            qp = self.qps[key] = PlanarQP(system, self.solver)
+            return qp
+        return qp.update(system)
+
+
 class PlanarQP:
     """Problem 5.4 (or its vertical variant) for one contact state; `solve(tokens, target)`
     changes only the bounds and the cost of one Drake program."""
 
     def __init__(self, system: PlanarSystem, solver: str = "osqp", eps: float = FORCE_EPS):
-        self.system = system
         self.solver, self.options = solver_options(solver)
         self.fallback = solver_options("clarabel") if solver == "osqp" else None
         s = system
@@ -168,27 +198,28 @@ class PlanarQP:
         prog = MathematicalProgram()
         self.v = prog.NewContinuousVariables(3, "v")
         self.lam = prog.NewContinuousVariables(n_lam, "lam")
+        self.key = qp_shape(system)
         b = s.generators()
         if s.kind == "top-down":  # A^-1 v - B lam = 0
-            a_inv = np.diag(1.0 / np.asarray(s.limit_surface, float))
-            prog.AddLinearEqualityConstraint(np.hstack([a_inv, -b]), np.zeros(3),
-                                             np.concatenate([self.v, self.lam]))
+            self.a_inv = np.diag(1.0 / np.asarray(s.limit_surface, float))
+            self.balance = prog.AddLinearEqualityConstraint(
+                np.hstack([self.a_inv, -b]), np.zeros(3), np.concatenate([self.v, self.lam]))
         else:  # B lam + w_g = 0
-            prog.AddLinearEqualityConstraint(b, -s.gravity_wrench(), self.lam)
+            self.balance = prog.AddLinearEqualityConstraint(b, -s.gravity_wrench(), self.lam)
         self.vel = None
         if s.n_env:
-            rows = s.rows()
-            a_vel = np.vstack([rows.normal, rows.tangent.reshape(-1, 3)])
+            a_vel = velocity_rows(s)
             self.vel = prog.AddLinearConstraint(a_vel, np.full(len(a_vel), -np.inf),
                                                 np.full(len(a_vel), np.inf), self.v)
         self.box = prog.AddBoundingBoxConstraint(np.zeros(n_lam), np.full(n_lam, np.inf),
                                                  self.lam)
+        self.cap = None
         if s.n_fingers and np.isfinite(s.force_max):
             sel = np.zeros((s.n_fingers, n_lam))
             for i in range(s.n_fingers):
                 sel[i, 2 * (s.n_env + i):2 * (s.n_env + i) + 2] = 1.0
-            prog.AddLinearConstraint(sel, np.zeros(s.n_fingers), np.full(s.n_fingers,
-                                                                         s.force_max), self.lam)
+            self.cap = prog.AddLinearConstraint(sel, np.zeros(s.n_fingers),
+                                                np.full(s.n_fingers, s.force_max), self.lam)
         w = np.asarray(s.weights, float)
         self.w = w
         self.q = 2.0 * np.diag(np.concatenate([w, np.full(n_lam, eps)]))
@@ -196,8 +227,33 @@ class PlanarQP:
                                           np.concatenate([self.v, self.lam]), is_convex=True)
         self.prog = prog
         self.n_lam = n_lam
+        self.system = system
         self.target = np.zeros(3)
         self.qp_count = 0
+
+    def update(self, system: PlanarSystem) -> PlanarQP:
+        """The same program for another contact state of the same shape (`qp_shape`): only
+        the coefficients of the force balance, the velocity rows and the finger cap change,
+        so the program solved is the one `PlanarQP(system)` would build."""
+        if qp_shape(system) != self.key:
+            raise ValueError(f"contact state shape {qp_shape(system)} != {self.key}")
+        if system is self.system:
+            return self
+        b = system.generators()
+        if system.kind == "top-down":
+            self.balance.evaluator().UpdateCoefficients(np.hstack([self.a_inv, -b]),
+                                                        np.zeros(3))
+        else:
+            self.balance.evaluator().UpdateCoefficients(b, -system.gravity_wrench())
+        if self.vel is not None:
+            a_vel = velocity_rows(system)
+            inf = np.full(len(a_vel), np.inf)
+            self.vel.evaluator().UpdateCoefficients(a_vel, -inf, inf)
+        if self.cap is not None:
+            self.cap.evaluator().set_bounds(np.zeros(system.n_fingers),
+                                            np.full(system.n_fingers, system.force_max))
+        self.system = system
+        return self
 
     def set_target(self, target) -> None:
         """v_d of the cost ||v - v_d||_W^2 (+ eps ||lambda||^2)."""
@@ -276,13 +332,16 @@ def realized_mode(system: PlanarSystem, v: np.ndarray, tol: float = REALIZED_TOL
 
 
 def autogenerate(system: PlanarSystem, target, solver: str = "osqp",
-                 qp: PlanarQP | None = None) -> tuple[list[Primitive2D], int]:
+                 qp: PlanarQP | None = None, modes: list | None = None
+                 ) -> tuple[list[Primitive2D], int]:
     """The optimal primitives of every environment mode for the target twist, deduplicated
     by realised mode and sorted by velocity cost (Algorithm 8 over the 2D lattice), and the
-    number of QPs solved."""
+    number of QPs solved. ``modes``: the lattice's mode list when the caller has it already
+    (the same environment contacts), else `system.lattice()`'s."""
     qp = qp or PlanarQP(system, solver)
     qp.set_target(target)
-    modes = system.lattice().mode_list() if system.n_env else [[]]
+    if modes is None:
+        modes = system.lattice().mode_list() if system.n_env else [[]]
     seen: dict[tuple, Primitive2D] = {}
     for tokens in modes:
         p = qp.solve(tokens)
@@ -294,12 +353,13 @@ def autogenerate(system: PlanarSystem, target, solver: str = "osqp",
     return sorted(seen.values(), key=lambda p: p.velocity_cost), len(modes)
 
 
-def statically_stable(system: PlanarSystem, solver: str = "osqp") -> bool:
+def statically_stable(system: PlanarSystem, solver: str = "osqp",
+                      qp: PlanarQP | None = None) -> bool:
     """Whether the object can stay still: top-down always (no motion without a push); vertical
     when contact forces in their cones (every environment contact sticking, fingers within
-    force_max) balance gravity."""
+    force_max) balance gravity. ``qp``: a program of the system's shape to reuse."""
     if system.kind == "top-down":
         return True
-    qp = PlanarQP(system, solver)
+    qp = PlanarQP(system, solver) if qp is None else qp.update(system)
     p = qp.solve(["00"] * system.n_env, np.zeros(3))
     return p.status == "optimal"

@@ -28,16 +28,15 @@ import numpy as np
 from planning.primitives.collision2d import (
     Contacts,
     Rect,
+    WallSet,
     boundary_point,
     find_contacts,
-    penetration,
     rotation,
-    signed_distance,
 )
 from planning.primitives.planar import (
-    PlanarQP,
     PlanarSystem,
     Primitive2D,
+    QpPool,
     autogenerate,
     statically_stable,
 )
@@ -69,6 +68,7 @@ class Node:
     parent: int
     edge: list[PathPoint]
     goal_tries: int = 0
+    stable: dict = field(default_factory=dict)  # kept fingers -> statically stable
 
 
 @dataclass
@@ -94,13 +94,22 @@ def integrate(pose: np.ndarray, v: np.ndarray, h: float) -> np.ndarray:
     return np.array([p[0], p[1], th + w * h])
 
 
-def finger_world(size, pose, fingers) -> tuple[np.ndarray, np.ndarray]:
-    """(n, 2) world points and (n, 2) inward normals of body-frame finger placements."""
+def finger_world(size, pose, fingers, body=None) -> tuple[np.ndarray, np.ndarray]:
+    """(n, 2) world points and (n, 2) inward normals of body-frame finger placements
+    (``body``: their body-frame points and normals, when known)."""
     if not fingers:
         return np.zeros((0, 2)), np.zeros((0, 2))
     rot = rotation(pose[2])
+    if body is None:
+        body = finger_body(size, fingers)
+    pts, nrm = body
+    return np.asarray(pose[:2]) + pts @ rot.T, nrm @ rot.T
+
+
+def finger_body(size, fingers) -> tuple[np.ndarray, np.ndarray]:
+    """(n, 2) body-frame points and (n, 2) inward normals of finger placements."""
     pts, nrm = zip(*(boundary_point(size, side, s) for side, s in fingers), strict=True)
-    return np.asarray(pose[:2]) + np.array(pts) @ rot.T, np.array(nrm) @ rot.T
+    return np.array(pts), np.array(nrm)
 
 
 class Rrt:
@@ -112,6 +121,9 @@ class Rrt:
         self.rng = np.random.default_rng(problem.seed if seed is None else seed)
         self.solver = solver
         self.walls = list(problem.walls)
+        self.wallset = WallSet(self.walls)
+        self.pool = QpPool(solver)
+        self._bodies: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
         self.wall_centres = np.array([[w.cx, w.cy] for w in self.walls]).reshape(-1, 2)
         self.wall_radii = np.array([math.hypot(w.w, w.h) / 2 for w in self.walls])
         self.radius = math.hypot(*problem.size) / 2
@@ -134,21 +146,27 @@ class Rrt:
 
     def pose_ok(self, pose, fingers, near) -> bool:
         """No penetration beyond the tolerance; fingers not inside a wall."""
-        obj = Rect.at(pose, self.p.size)
         tol = self.prm.penetration
-        if any(penetration(obj, self.walls[i]) > tol for i in near):
+        if any(d > tol for d in self.wallset.penetrations(pose, self.p.size, near)):
             return False
         return self.fingers_clear(pose, fingers, near)
 
     def fingers_clear(self, pose, fingers, near) -> bool:
-        if not fingers:
+        if not fingers or not len(near):
             return True
-        pts, _ = finger_world(self.p.size, pose, fingers)
+        pts, _ = finger_world(self.p.size, pose, fingers, self.body(fingers))
         tol = max(self.prm.finger_clearance, self.prm.penetration)
-        return all(np.all(signed_distance(pts, self.walls[i])[0] >= -tol) for i in near)
+        return bool(np.all(self.wallset.distances(pts, near) >= -tol))
+
+    def body(self, fingers) -> tuple[np.ndarray, np.ndarray]:
+        """`finger_body` of a placement, computed once."""
+        if fingers not in self._bodies:
+            self._bodies[fingers] = finger_body(self.p.size, fingers)
+        return self._bodies[fingers]
 
     def system(self, pose, contacts: Contacts, fingers) -> PlanarSystem:
-        fp, fn = finger_world(self.p.size, pose, fingers)
+        fp, fn = finger_world(self.p.size, pose, fingers, self.body(fingers) if fingers
+                              else None)
         centre = np.asarray(pose[:2])
         push = np.clip(-contacts.distances, 0.0, None) / self.prm.step
         return PlanarSystem(contacts.points - centre, contacts.normals, self.p.env_mu,
@@ -219,15 +237,20 @@ class Rrt:
                 continue
             kept = tuple(f for f, c in zip(node.fingers, change, strict=False) if not c
                          ) if node.fingers else ()
-            if self.p.kind == "vertical" and not self.stable(node.pose, kept, near):
+            if self.p.kind == "vertical" and not self.stable(node, kept, near):
                 continue
             out.append(fingers)
         return out
 
-    def stable(self, pose, fingers, near) -> bool:
-        self.qps += 1
-        return statically_stable(self.system(pose, self.contacts(pose, near), fingers),
-                                 self.solver)
+    def stable(self, node: Node, fingers, near) -> bool:
+        """Whether ``node``'s pose is statically stable with ``fingers`` (once per node
+        and placement)."""
+        if fingers not in node.stable:
+            self.qps += 1
+            system = self.system(node.pose, self.contacts(node.pose, near), fingers)
+            node.stable[fingers] = statically_stable(system, self.solver,
+                                                     self.pool.get(system))
+        return node.stable[fingers]
 
     # Algorithm 10 ---------------------------------------------------------------------
     def extend(self) -> int | None:
@@ -242,10 +265,12 @@ class Rrt:
         near = self.near_walls(node.pose, reach)
         contacts = self.contacts(node.pose, near)
         vd = self.desired(node.pose, target, to_goal)
+        modes = None  # the lattice of the node's environment contacts, shared by the hands
         for fingers in self.hands(node, near):
             system = self.system(node.pose, contacts, fingers)
-            qp = PlanarQP(system, self.solver)
-            prims, n = autogenerate(system, vd, self.solver, qp)
+            if modes is None:
+                modes = system.lattice().mode_list() if system.n_env else [[]]
+            prims, n = autogenerate(system, vd, self.solver, self.pool.get(system), modes)
             self.qps += n
             good = [p for p in prims if float(p.velocity @ vd) > 1e-6
                     and np.linalg.norm(p.velocity) > self.prm.no_progress]
@@ -279,8 +304,7 @@ class Rrt:
                         k not in now and t != "+" for k, t in modes.items()):
                     break  # the contact set changed: a new node here
                 system = self.system(pose, contacts, fingers)
-                qp = PlanarQP(system, self.solver)
-                prim = qp.solve([modes[k] for k in contacts.keys],
+                prim = self.pool.get(system).solve([modes[k] for k in contacts.keys],
                                 self.desired(pose, target, to_goal))
                 self.qps += 1
                 if prim.status != "optimal":
