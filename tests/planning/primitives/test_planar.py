@@ -8,6 +8,7 @@ from planning.primitives.planar import (
     LIMIT_SURFACE,
     PlanarQP,
     PlanarSystem,
+    QpPool,
     active_generators_2d,
     autogenerate,
     generator_wrenches,
@@ -116,3 +117,50 @@ def test_vertical_pivot_about_a_ground_corner():
                     [[-0.4, -0.25], [-0.45, -0.25]], [[0, 1], [0, 1]])
     p = PlanarQP(weak).solve(["00", "+"], (0, 0, 1))
     assert p.status == "infeasible"
+
+
+def random_state(rng, kind, n_env, n_fingers):
+    """A rectangle-like contact state: points on a 1 x 0.5 box, random inward normals."""
+    def points(n):
+        side = rng.integers(4, size=n)
+        s = rng.uniform(-1, 1, n)
+        p = np.column_stack([np.where(side % 2, np.sign(side - 1.5) * 0.5, 0.5 * s),
+                             np.where(side % 2, 0.25 * s, np.sign(side - 1.5) * 0.25)])
+        return p, -p / np.linalg.norm(p, axis=1, keepdims=True) + rng.normal(0, 0.3, (n, 2))
+
+    pe, ne = points(n_env)
+    pf, nf = points(n_fingers)
+    return PlanarSystem(pe, ne, 1.0, pf, nf, 0.5, 4.5 if kind == "vertical" else np.inf,
+                        kind, env_push=rng.uniform(0, 0.05, n_env))
+
+
+@pytest.mark.parametrize("kind", ["top-down", "vertical"])
+def test_reused_program_solves_as_a_fresh_one(kind):
+    """`QpPool`/`PlanarQP.update` (one program per shape, coefficients replaced) returns what
+    a program built for the state returns, on random states, modes and targets."""
+    rng = np.random.default_rng(11)
+    pool = QpPool()
+    statuses = set()
+    for _ in range(25):
+        system = random_state(rng, kind, int(rng.integers(0, 3)), int(rng.integers(1, 3)))
+        target = rng.normal(size=3)
+        modes = system.lattice().mode_list() if system.n_env else [[]]
+        reused, fresh = pool.get(system), PlanarQP(system)
+        for tokens in modes:
+            a, b = reused.solve(tokens, target), fresh.solve(tokens, target)
+            statuses.add(b.status)
+            assert a.status == b.status
+            if b.status == "optimal":
+                np.testing.assert_allclose(a.velocity, b.velocity, atol=1e-6)
+                np.testing.assert_allclose(a.finger_forces, b.finger_forces, atol=1e-5)
+                assert a.realized_mode == b.realized_mode
+        assert statically_stable(system, qp=pool.get(system)) == statically_stable(system)
+    assert statuses >= {"optimal", "infeasible"}  # both kinds of answer were compared
+    assert len(pool.qps) <= 9  # one program per (n_env, n_fingers) shape
+
+
+def test_update_refuses_another_shape():
+    rng = np.random.default_rng(0)
+    qp = PlanarQP(random_state(rng, "vertical", 1, 2))
+    with pytest.raises(ValueError, match="shape"):
+        qp.update(random_state(rng, "vertical", 2, 2))
