@@ -26,7 +26,7 @@ is never a zero velocity.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from pydrake.solvers import MathematicalProgram, SolutionResult
@@ -363,3 +363,16 @@ def statically_stable(system: PlanarSystem, solver: str = "osqp",
     qp = PlanarQP(system, solver) if qp is None else qp.update(system)
     p = qp.solve(["00"] * system.n_env, np.zeros(3))
     return p.status == "optimal"
+
+
+def forces_feasible(system: PlanarSystem, solver: str = "osqp",
+                    qp: PlanarQP | None = None) -> bool:
+    """Vertical: whether contact forces in their cones, every environment generator active and
+    fingers within force_max, can balance gravity (B lam + w_g = 0). The forces do not depend
+    on the twist, and every mode's active generators are a subset of these, so when this is
+    false no mode of the state has a primitive: a finger placement can be dropped before its
+    modes are solved. Top-down: always true (v = 0, lam = 0)."""
+    if system.kind == "top-down":
+        return True
+    still = replace(system, env_push=np.zeros(system.n_env), _lattice=[], _cache={})
+    return statically_stable(still, solver, qp)  # v = 0 meets every '00' velocity row

@@ -38,6 +38,7 @@ from planning.primitives.planar import (
     Primitive2D,
     QpPool,
     autogenerate,
+    forces_feasible,
     statically_stable,
 )
 from planning.primitives.scenes2d import Problem2D, goal_reached, pose_error, wrap
@@ -45,6 +46,7 @@ from planning.primitives.scenes2d import Problem2D, goal_reached, pose_error, wr
 POSITION_RESOLUTION = 0.09  # path poses at most this far apart (the CLI promises 0.1)
 ANGLE_RESOLUTION = 0.045  # rad (the CLI promises 0.05)
 GOAL_TRIES = 2  # extensions toward the goal from one node
+HAND_TRIES = 8  # vertical: draws for each new finger placement until one holds the object
 
 
 Finger = tuple[int, float]  # (side, s) on the object's boundary (collision2d.boundary_point)
@@ -69,6 +71,7 @@ class Node:
     edge: list[PathPoint]
     goal_tries: int = 0
     stable: dict = field(default_factory=dict)  # kept fingers -> statically stable
+    contacts: Contacts | None = None  # its contacts with the walls near it (once known)
 
 
 @dataclass
@@ -218,36 +221,66 @@ class Rrt:
 
     def hands(self, node: Node, near) -> list[tuple[Finger, ...]]:
         """Finger placements to try from ``node``: its own (kept with probability
-        keep_fingers) and `hand_samples` new ones, where a change is allowed."""
+        keep_fingers) and `hand_samples` new ones, where a change is allowed. In the vertical
+        plane a placement is kept only if its forces can hold the object (`holds`: else no
+        mode has a primitive), and a new one is drawn up to HAND_TRIES times until one does."""
+        vertical = self.p.kind == "vertical"
         out = []
-        if node.fingers and self.rng.random() < self.prm.keep_fingers:
+        if node.fingers and self.rng.random() < self.prm.keep_fingers and (
+                not vertical or self.holds(node, node.fingers, near)):
             out.append(node.fingers)
         for _ in range(self.prm.hand_samples):
-            new = list(node.fingers) if node.fingers else [None] * self.p.fingers
-            change = self.rng.random(self.p.fingers) < 0.5 if node.fingers else np.ones(
-                self.p.fingers, bool)
-            if not change.any():
-                change[int(self.rng.integers(self.p.fingers))] = True
-            for i in np.flatnonzero(change):
-                new[i] = self.random_finger(node.pose, near)
-            if any(f is None for f in new):
-                continue
-            fingers = tuple(new)
-            if fingers in out:
-                continue
-            kept = tuple(f for f, c in zip(node.fingers, change, strict=False) if not c
-                         ) if node.fingers else ()
-            if self.p.kind == "vertical" and not self.stable(node, kept, near):
-                continue
-            out.append(fingers)
+            for _ in range(HAND_TRIES if vertical else 1):
+                fingers = self.new_hand(node, near, out)
+                if fingers is not None:
+                    out.append(fingers)
+                    break
         return out
+
+    def new_hand(self, node: Node, near, taken) -> tuple[Finger, ...] | None:
+        """One new placement from ``node`` (some fingers moved), or None when it is invalid,
+        already ``taken``, not allowed (vertical: the fingers that stay must hold the object
+        still) or cannot hold the object."""
+        new = list(node.fingers) if node.fingers else [None] * self.p.fingers
+        change = self.rng.random(self.p.fingers) < 0.5 if node.fingers else np.ones(
+            self.p.fingers, bool)
+        if not change.any():
+            change[int(self.rng.integers(self.p.fingers))] = True
+        for i in np.flatnonzero(change):
+            new[i] = self.random_finger(node.pose, near)
+        if any(f is None for f in new):
+            return None
+        fingers = tuple(new)
+        if fingers in taken:
+            return None
+        if self.p.kind != "vertical":
+            return fingers
+        kept = tuple(f for f, c in zip(node.fingers, change, strict=False) if not c
+                     ) if node.fingers else ()
+        if not self.stable(node, kept, near) or not self.holds(node, fingers, near):
+            return None
+        return fingers
+
+    def holds(self, node: Node, fingers, near) -> bool:
+        """`forces_feasible` at ``node`` with ``fingers`` (once per node and placement)."""
+        key = ("holds", fingers)
+        if key not in node.stable:
+            self.qps += 1
+            system = self.system(node.pose, self.node_contacts(node, near), fingers)
+            node.stable[key] = forces_feasible(system, self.solver, self.pool.get(system))
+        return node.stable[key]
+
+    def node_contacts(self, node: Node, near) -> Contacts:
+        if node.contacts is None:
+            node.contacts = self.contacts(node.pose, near)
+        return node.contacts
 
     def stable(self, node: Node, fingers, near) -> bool:
         """Whether ``node``'s pose is statically stable with ``fingers`` (once per node
         and placement)."""
         if fingers not in node.stable:
             self.qps += 1
-            system = self.system(node.pose, self.contacts(node.pose, near), fingers)
+            system = self.system(node.pose, self.node_contacts(node, near), fingers)
             node.stable[fingers] = statically_stable(system, self.solver,
                                                      self.pool.get(system))
         return node.stable[fingers]
@@ -263,7 +296,7 @@ class Rrt:
             node.goal_tries += 1
         reach = self.prm.max_distance + 0.5
         near = self.near_walls(node.pose, reach)
-        contacts = self.contacts(node.pose, near)
+        contacts = self.node_contacts(node, near)
         vd = self.desired(node.pose, target, to_goal)
         modes = None  # the lattice of the node's environment contacts, shared by the hands
         for fingers in self.hands(node, near):
@@ -295,7 +328,7 @@ class Rrt:
         prm = self.prm
         modes = dict(zip(contacts.keys, prim.mode, strict=True))
         pose = np.asarray(pose, float).copy()
-        travelled, points = 0.0, []
+        travelled, points, marks = 0.0, [], []
         for step in range(int(prm.max_distance / prm.step) + 8):
             if step:
                 contacts = self.contacts(pose, near)
@@ -332,13 +365,26 @@ class Rrt:
             forces = np.asarray(prim.finger_forces, float)
             modes = {k: t for k, t in modes.items() if k in set(contacts.keys)}
             step_modes = dict(zip(contacts.keys, prim.mode, strict=True))
+            marks.append((len(points), pose))
             for q in poses:
                 points.append(PathPoint(q, fingers, forces, step_modes))
             pose = poses[-1]
             travelled += h * speed
             if travelled >= prm.max_distance - 1e-9 or goal_reached(self.p, pose):
                 break
+        if marks and self.p.kind == "vertical" and not self.supported(pose, fingers, near):
+            # the last step left a state no forces can hold (e.g. lifted off the ground):
+            # end where it began, where this step's primitive balanced the object
+            n, pose = marks[-1]
+            del points[n:]
         return pose, points
+
+    def supported(self, pose, fingers, near) -> bool:
+        """Vertical: whether contact forces (`forces_feasible`) can hold the object at
+        ``pose`` with ``fingers``: a rollout never ends in a state nothing can hold."""
+        self.qps += 1
+        system = self.system(pose, self.contacts(pose, near), fingers)
+        return forces_feasible(system, self.solver, self.pool.get(system))
 
     def substeps(self, pose, v, h) -> list[np.ndarray]:
         """Poses along the step at most POSITION/ANGLE_RESOLUTION apart (the last is the
