@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from scipy.optimize import nnls
+from scipy.optimize import linprog, nnls
 
 from planning.primitives.planar import (
     LIMIT_SURFACE,
@@ -11,6 +11,7 @@ from planning.primitives.planar import (
     QpPool,
     active_generators_2d,
     autogenerate,
+    forces_feasible,
     generator_wrenches,
     statically_stable,
 )
@@ -164,3 +165,45 @@ def test_update_refuses_another_shape():
     qp = PlanarQP(random_state(rng, "vertical", 1, 2))
     with pytest.raises(ValueError, match="shape"):
         qp.update(random_state(rng, "vertical", 2, 2))
+
+
+def balance_feasible(system) -> bool:
+    """Independent oracle (an LP, scipy): forces in the contacts' cones, every environment
+    generator active and each finger's normal force at most force_max, balance gravity."""
+    b = system.generators()
+    n_lam = b.shape[1]
+    cap = np.zeros((system.n_fingers, n_lam))
+    for i in range(system.n_fingers):
+        cap[i, 2 * (system.n_env + i):2 * (system.n_env + i) + 2] = 1.0
+    res = linprog(np.zeros(n_lam), A_ub=cap if system.n_fingers else None,
+                  b_ub=np.full(system.n_fingers, system.force_max) if system.n_fingers
+                  else None, A_eq=b, b_eq=-system.gravity_wrench(), bounds=(0, None))
+    return res.status == 0
+
+
+def test_forces_feasible_matches_an_lp_and_prunes_exactly():
+    """`forces_feasible` against the LP oracle on random vertical states; where it is false,
+    no mode of the state has a primitive (so dropping such a finger placement loses none)."""
+    rng = np.random.default_rng(5)
+    seen = set()
+    for _ in range(40):
+        system = random_state(rng, "vertical", int(rng.integers(0, 3)), 2)
+        feasible = forces_feasible(system)
+        seen.add(feasible)
+        assert feasible == balance_feasible(system)
+        if not feasible:
+            prims, _ = autogenerate(system, rng.normal(size=3))
+            assert prims == []
+    assert seen == {True, False}
+
+
+def test_forces_feasible_closed_forms():
+    under = PlanarSystem([[0.0, -0.25]], [[0.0, 1.0]], 1.0, NONE, NONE, 0.5, 4.5, "vertical")
+    assert forces_feasible(under)  # a contact right under the centre carries m g
+    corner = PlanarSystem([[0.5, -0.25]], [[0.0, 1.0]], 1.0, NONE, NONE, 0.5, 4.5, "vertical")
+    assert not forces_feasible(corner)  # off-centre: nothing balances the moment
+    two = PlanarSystem([[-0.5, -0.25], [0.5, -0.25]], [[0, 1], [0, 1]], 1.0, NONE, NONE,
+                       0.5, 4.5, "vertical", env_push=[0.3, 0.0])
+    assert forces_feasible(two)  # a penetrating contact's push-out is no force
+    assert not forces_feasible(PlanarSystem(NONE, NONE, 1.0, [[0, -0.25], [0, 0.25]],
+                                            [[0, 1], [0, -1]], 0.5, 4.5, "vertical"))

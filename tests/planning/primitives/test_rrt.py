@@ -6,9 +6,11 @@ import numpy as np
 import pytest
 
 from planning.primitives.collision2d import Rect, max_penetration, signed_distance
+from planning.primitives.planar import PlanarSystem
 from planning.primitives.rrt import Rrt, finger_world, integrate
 from planning.primitives.scenes2d import goal_reached, maze_problem, wrap
 from systems.primitives.problem2d_files import load_problem, resolve_problem_path
+from tests.planning.primitives.test_planar import NONE, balance_feasible
 
 
 def test_integrate_is_the_exact_screw_motion():
@@ -84,3 +86,40 @@ def test_stop_request_interrupts():
 def test_start_poses_are_collision_free(seed):
     problem = maze_problem(seed)
     assert max_penetration(Rect.at(problem.start, problem.size), list(problem.walls)) < 0
+
+
+def test_lift_and_flip_states_are_held_and_fingers_move_only_when_stable():
+    """Every node of a Lift and Flip tree is a state forces can hold (the ground carrying
+    part of the weight), and on the path the fingers change only where the fingers that stay
+    and the ground hold the object still."""
+    problem = load_problem(resolve_problem_path("lift-and-flip"), seed=3)
+    rrt = Rrt(problem)
+    result = rrt.plan(time_limit=60)
+    assert result.success and len(rrt.nodes) > 5
+    check_path(problem, result)
+
+    def state(pose, fingers):
+        near = rrt.near_walls(pose, 1.0)
+        return rrt.system(pose, rrt.contacts(pose, near), fingers)
+
+    for node in rrt.nodes[1:]:
+        system = state(node.pose, node.fingers)
+        assert system.n_env and balance_feasible(system)
+        alone = PlanarSystem(NONE, NONE, 1.0, system.finger_points, system.finger_normals,
+                             0.5, 4.5, "vertical")
+        assert not balance_feasible(alone)  # the fingers alone never can
+    changes = 0
+    for a, b in zip(result.path, result.path[1:], strict=False):
+        if a.fingers != b.fingers:
+            changes += 1
+            np.testing.assert_allclose(a.pose, b.pose)  # the fingers move at a node
+            kept = tuple(f for f in a.fingers if f in b.fingers)
+            assert balance_feasible(state(a.pose, kept))
+    assert changes >= 1
+    for p in result.path:  # at most 4.5 N of normal force per finger
+        # a step's forces are solved at its first pose and the object turns at most 0.1 rad
+        # within it, so along the step f . n <= 4.5 + |f| |n' - n| <= 4.5 + 0.1 |f|
+        _, normals = finger_world(problem.size, p.pose, p.fingers)
+        if len(normals):
+            slack = 0.1 * np.linalg.norm(p.finger_forces, axis=1) + 1e-4
+            assert np.all(np.sum(p.finger_forces * normals, axis=1) <= 4.5 + slack)
