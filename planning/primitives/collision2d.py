@@ -135,6 +135,9 @@ class WallSet:
         self.centres = np.array([[w.cx, w.cy] for w in self.walls]).reshape(k, 2)
         self.halves = np.array([w.half for w in self.walls]).reshape(k, 2)
         self.rots = np.array([rotation(w.theta) for w in self.walls]).reshape(k, 2, 2)
+        self._centre_list = [(float(w.cx), float(w.cy)) for w in self.walls]
+        self._half_list = [(float(w.w) / 2.0, float(w.h) / 2.0) for w in self.walls]
+        self._cs_list = [(math.cos(w.theta), math.sin(w.theta)) for w in self.walls]
         self._corner_list = [[tuple(map(float, p)) for p in w.corners()] for w in self.walls]
         self._axis_list = [[tuple(map(float, a)) for a in w.axes()] for w in self.walls]
         self._proj_list = [[(float(p[0, i]), float(p[1, i])) for i in range(2)]
@@ -164,6 +167,20 @@ class WallSet:
                 best = min(best, hi - min(pr), max(pr) - lo)
             out.append(best)
         return out
+
+    def clear(self, points, idx, tol: float) -> bool:
+        """Whether every point is at signed distance >= -tol from every wall ``idx``: the
+        distances of `distances` in plain floats (a few fingers, a few walls)."""
+        for px, py in points:
+            for k in idx:
+                (cx, cy), (hw, hh), (c, s) = self._centre_list[k], self._half_list[k], \
+                    self._cs_list[k]
+                dx, dy = px - cx, py - cy
+                qx, qy = abs(dx * c + dy * s) - hw, abs(-dx * s + dy * c) - hh
+                ox, oy = max(qx, 0.0), max(qy, 0.0)
+                if math.sqrt(ox * ox + oy * oy) + min(max(qx, qy), 0.0) < -tol:
+                    return False
+        return True
 
     def distances(self, points: np.ndarray, idx=None) -> np.ndarray:
         """(k, n) signed distances of ``points`` to the walls ``idx`` (< 0 inside)."""

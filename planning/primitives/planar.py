@@ -54,13 +54,13 @@ def generator_wrenches(points, normals, mu) -> np.ndarray:
     """(n, 2, 3) wrenches [f, p x f] of the generators f = n + mu t and n - mu t."""
     p = np.asarray(points, float).reshape(-1, 2)
     n = np.asarray(normals, float).reshape(-1, 2)
-    mu = np.broadcast_to(np.asarray(mu, float), (len(p),))
-    t = tangents(n)
-    out = np.zeros((len(p), 2, 3))
-    for g, sign in enumerate((1.0, -1.0)):
-        f = n + sign * mu[:, None] * t
+    mu = np.asarray(mu, float)
+    mu = mu.reshape(-1, 1) if mu.ndim else mu
+    mt = mu * np.column_stack([-n[:, 1], n[:, 0]])  # mu t
+    out = np.empty((len(p), 2, 3))
+    for g, f in enumerate((n + mt, n - mt)):
         out[:, g, :2] = f
-        out[:, g, 2] = cross2(p, f)
+        out[:, g, 2] = p[:, 0] * f[:, 1] - p[:, 1] * f[:, 0]
     return out
 
 
@@ -128,10 +128,12 @@ class PlanarSystem:
         return self._lattice[0]
 
     def generators(self) -> np.ndarray:
-        """(3, 2 (n_env + n_fingers)) columns b: environment contacts first."""
-        env = generator_wrenches(self.env_points, self.env_normals, self.env_mu)
-        fin = generator_wrenches(self.finger_points, self.finger_normals, self.finger_mu)
-        return np.vstack([env.reshape(-1, 3), fin.reshape(-1, 3)]).T
+        """(3, 2 (n_env + n_fingers)) columns b: environment contacts first (computed once)."""
+        if "generators" not in self._cache:
+            env = generator_wrenches(self.env_points, self.env_normals, self.env_mu)
+            fin = generator_wrenches(self.finger_points, self.finger_normals, self.finger_mu)
+            self._cache["generators"] = np.vstack([env.reshape(-1, 3), fin.reshape(-1, 3)]).T
+        return self._cache["generators"]
 
     def gravity_wrench(self) -> np.ndarray:
         return np.array([0.0, -self.mass * self.gravity, 0.0])

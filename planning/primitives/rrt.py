@@ -157,9 +157,11 @@ class Rrt:
     def fingers_clear(self, pose, fingers, near) -> bool:
         if not fingers or not len(near):
             return True
-        pts, _ = finger_world(self.p.size, pose, fingers, self.body(fingers))
-        tol = max(self.prm.finger_clearance, self.prm.penetration)
-        return bool(np.all(self.wallset.distances(pts, near) >= -tol))
+        x, y, th = float(pose[0]), float(pose[1]), float(pose[2])
+        c, s = math.cos(th), math.sin(th)
+        pts = [(x + c * bx - s * by, y + s * bx + c * by) for bx, by in self.body(fingers)[0]]
+        return self.wallset.clear(pts, near, max(self.prm.finger_clearance,
+                                                 self.prm.penetration))
 
     def body(self, fingers) -> tuple[np.ndarray, np.ndarray]:
         """`finger_body` of a placement, computed once."""

@@ -34,3 +34,19 @@ def test_wallset_closed_forms():
     assert np.isclose(ws.penetrations((2.0, 0.0, 0.0), (1.0, 1.0))[0], -0.5)
     np.testing.assert_allclose(ws.distances([[2.0, 0.0], [0.0, 0.25], [2.0, 1.5]]),
                                [[1.0, -0.25, np.hypot(1.0, 1.0)]])
+
+
+def test_wallset_clear_is_the_distance_threshold():
+    rng = np.random.default_rng(8)
+    walls = [Rect(*rng.uniform(-2, 2, 2), *rng.uniform(0.2, 3, 2), rng.uniform(-3, 3))
+             for _ in range(5)]
+    ws = WallSet(walls)
+    answers = set()
+    for _ in range(300):
+        pts = rng.uniform(-3, 3, (2, 2))
+        idx = list(rng.choice(5, 3, replace=False))
+        tol = float(rng.uniform(0, 0.3))
+        expected = bool(np.all(ws.distances(pts, idx) >= -tol))
+        answers.add(expected)
+        assert ws.clear([tuple(p) for p in pts], idx, tol) == expected
+    assert answers == {True, False}
