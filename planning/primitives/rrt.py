@@ -10,7 +10,12 @@ would penetrate a wall, or it travels `max_distance`; each rollout's end is a ne
 
 Fingers are following contacts fixed on the object during a rollout; they may break and make
 contact only at a node, and in the vertical plane only when the object is statically stable
-with the fingers that stay (and the ground): `statically_stable`. Rollout values follow the
+with the fingers that stay (and the ground): `statically_stable`. In the vertical plane two
+more rules keep the tree to states the forces can hold (`forces_feasible`: gravity balanced by
+forces in the contacts' cones, at most force_max per finger): a finger placement that cannot
+hold the object is redrawn (up to HAND_TRIES times; it would have no primitive in any mode),
+and a rollout whose last step leaves such a state (the object lifted off the ground, say) ends
+where that step began. Rollout values follow the
 public 2D code (DMP2D `rrt_kinodynamic.py`): 0.2 per step, stop when |v*| < 1e-3 or on a
 contact-set change; penetrating steps are cut back here (bisection) to at most 0.01, so every
 pose of a path is collision-free within 0.01, instead of the code's 0.05.
