@@ -51,7 +51,8 @@ from planning.primitives.scenes2d import Problem2D, goal_reached, pose_error, wr
 POSITION_RESOLUTION = 0.09  # path poses at most this far apart (the CLI promises 0.1)
 ANGLE_RESOLUTION = 0.045  # rad (the CLI promises 0.05)
 GOAL_TRIES = 2  # extensions toward the goal from one node
-HAND_TRIES = 8  # vertical: draws for each new finger placement until one holds the object
+HAND_TRIES = 16  # vertical: draws per new finger placement until one holds (8: 0.69 s CPU mean
+#                 over Lift and Flip seeds 0-29, 16: 0.59 s, 32: 0.86 s)
 
 
 Finger = tuple[int, float]  # (side, s) on the object's boundary (collision2d.boundary_point)
