@@ -10,7 +10,12 @@ would penetrate a wall, or it travels `max_distance`; each rollout's end is a ne
 
 Fingers are following contacts fixed on the object during a rollout; they may break and make
 contact only at a node, and in the vertical plane only when the object is statically stable
-with the fingers that stay (and the ground): `statically_stable`. Rollout values follow the
+with the fingers that stay (and the ground): `statically_stable`. In the vertical plane two
+more rules keep the tree to states the forces can hold (`forces_feasible`: gravity balanced by
+forces in the contacts' cones, at most force_max per finger): a finger placement that cannot
+hold the object is redrawn (up to HAND_TRIES times; it would have no primitive in any mode),
+and a rollout whose last step leaves such a state (the object lifted off the ground, say) ends
+where that step began. Rollout values follow the
 public 2D code (DMP2D `rrt_kinodynamic.py`): 0.2 per step, stop when |v*| < 1e-3 or on a
 contact-set change; penetrating steps are cut back here (bisection) to at most 0.01, so every
 pose of a path is collision-free within 0.01, instead of the code's 0.05.
@@ -28,17 +33,17 @@ import numpy as np
 from planning.primitives.collision2d import (
     Contacts,
     Rect,
+    WallSet,
     boundary_point,
     find_contacts,
-    penetration,
     rotation,
-    signed_distance,
 )
 from planning.primitives.planar import (
-    PlanarQP,
     PlanarSystem,
     Primitive2D,
+    QpPool,
     autogenerate,
+    forces_feasible,
     statically_stable,
 )
 from planning.primitives.scenes2d import Problem2D, goal_reached, pose_error, wrap
@@ -46,6 +51,8 @@ from planning.primitives.scenes2d import Problem2D, goal_reached, pose_error, wr
 POSITION_RESOLUTION = 0.09  # path poses at most this far apart (the CLI promises 0.1)
 ANGLE_RESOLUTION = 0.045  # rad (the CLI promises 0.05)
 GOAL_TRIES = 2  # extensions toward the goal from one node
+HAND_TRIES = 16  # vertical: draws per new finger placement until one holds (8: 0.69 s CPU mean
+#                 over Lift and Flip seeds 0-29, 16: 0.59 s, 32: 0.86 s)
 
 
 Finger = tuple[int, float]  # (side, s) on the object's boundary (collision2d.boundary_point)
@@ -69,6 +76,8 @@ class Node:
     parent: int
     edge: list[PathPoint]
     goal_tries: int = 0
+    stable: dict = field(default_factory=dict)  # kept fingers -> statically stable
+    contacts: Contacts | None = None  # its contacts with the walls near it (once known)
 
 
 @dataclass
@@ -94,13 +103,22 @@ def integrate(pose: np.ndarray, v: np.ndarray, h: float) -> np.ndarray:
     return np.array([p[0], p[1], th + w * h])
 
 
-def finger_world(size, pose, fingers) -> tuple[np.ndarray, np.ndarray]:
-    """(n, 2) world points and (n, 2) inward normals of body-frame finger placements."""
+def finger_world(size, pose, fingers, body=None) -> tuple[np.ndarray, np.ndarray]:
+    """(n, 2) world points and (n, 2) inward normals of body-frame finger placements
+    (``body``: their body-frame points and normals, when known)."""
     if not fingers:
         return np.zeros((0, 2)), np.zeros((0, 2))
     rot = rotation(pose[2])
+    if body is None:
+        body = finger_body(size, fingers)
+    pts, nrm = body
+    return np.asarray(pose[:2]) + pts @ rot.T, nrm @ rot.T
+
+
+def finger_body(size, fingers) -> tuple[np.ndarray, np.ndarray]:
+    """(n, 2) body-frame points and (n, 2) inward normals of finger placements."""
     pts, nrm = zip(*(boundary_point(size, side, s) for side, s in fingers), strict=True)
-    return np.asarray(pose[:2]) + np.array(pts) @ rot.T, np.array(nrm) @ rot.T
+    return np.array(pts), np.array(nrm)
 
 
 class Rrt:
@@ -112,6 +130,9 @@ class Rrt:
         self.rng = np.random.default_rng(problem.seed if seed is None else seed)
         self.solver = solver
         self.walls = list(problem.walls)
+        self.wallset = WallSet(self.walls)
+        self.pool = QpPool(solver)
+        self._bodies: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
         self.wall_centres = np.array([[w.cx, w.cy] for w in self.walls]).reshape(-1, 2)
         self.wall_radii = np.array([math.hypot(w.w, w.h) / 2 for w in self.walls])
         self.radius = math.hypot(*problem.size) / 2
@@ -134,21 +155,29 @@ class Rrt:
 
     def pose_ok(self, pose, fingers, near) -> bool:
         """No penetration beyond the tolerance; fingers not inside a wall."""
-        obj = Rect.at(pose, self.p.size)
         tol = self.prm.penetration
-        if any(penetration(obj, self.walls[i]) > tol for i in near):
+        if any(d > tol for d in self.wallset.penetrations(pose, self.p.size, near)):
             return False
         return self.fingers_clear(pose, fingers, near)
 
     def fingers_clear(self, pose, fingers, near) -> bool:
-        if not fingers:
+        if not fingers or not len(near):
             return True
-        pts, _ = finger_world(self.p.size, pose, fingers)
-        tol = max(self.prm.finger_clearance, self.prm.penetration)
-        return all(np.all(signed_distance(pts, self.walls[i])[0] >= -tol) for i in near)
+        x, y, th = float(pose[0]), float(pose[1]), float(pose[2])
+        c, s = math.cos(th), math.sin(th)
+        pts = [(x + c * bx - s * by, y + s * bx + c * by) for bx, by in self.body(fingers)[0]]
+        return self.wallset.clear(pts, near, max(self.prm.finger_clearance,
+                                                 self.prm.penetration))
+
+    def body(self, fingers) -> tuple[np.ndarray, np.ndarray]:
+        """`finger_body` of a placement, computed once."""
+        if fingers not in self._bodies:
+            self._bodies[fingers] = finger_body(self.p.size, fingers)
+        return self._bodies[fingers]
 
     def system(self, pose, contacts: Contacts, fingers) -> PlanarSystem:
-        fp, fn = finger_world(self.p.size, pose, fingers)
+        fp, fn = finger_world(self.p.size, pose, fingers, self.body(fingers) if fingers
+                              else None)
         centre = np.asarray(pose[:2])
         push = np.clip(-contacts.distances, 0.0, None) / self.prm.step
         return PlanarSystem(contacts.points - centre, contacts.normals, self.p.env_mu,
@@ -200,34 +229,69 @@ class Rrt:
 
     def hands(self, node: Node, near) -> list[tuple[Finger, ...]]:
         """Finger placements to try from ``node``: its own (kept with probability
-        keep_fingers) and `hand_samples` new ones, where a change is allowed."""
+        keep_fingers) and `hand_samples` new ones, where a change is allowed. In the vertical
+        plane a placement is kept only if its forces can hold the object (`holds`: else no
+        mode has a primitive), and a new one is drawn up to HAND_TRIES times until one does."""
+        vertical = self.p.kind == "vertical"
         out = []
-        if node.fingers and self.rng.random() < self.prm.keep_fingers:
+        if node.fingers and self.rng.random() < self.prm.keep_fingers and (
+                not vertical or self.holds(node, node.fingers, near)):
             out.append(node.fingers)
         for _ in range(self.prm.hand_samples):
-            new = list(node.fingers) if node.fingers else [None] * self.p.fingers
-            change = self.rng.random(self.p.fingers) < 0.5 if node.fingers else np.ones(
-                self.p.fingers, bool)
-            if not change.any():
-                change[int(self.rng.integers(self.p.fingers))] = True
-            for i in np.flatnonzero(change):
-                new[i] = self.random_finger(node.pose, near)
-            if any(f is None for f in new):
-                continue
-            fingers = tuple(new)
-            if fingers in out:
-                continue
-            kept = tuple(f for f, c in zip(node.fingers, change, strict=False) if not c
-                         ) if node.fingers else ()
-            if self.p.kind == "vertical" and not self.stable(node.pose, kept, near):
-                continue
-            out.append(fingers)
+            for _ in range(HAND_TRIES if vertical else 1):
+                fingers = self.new_hand(node, near, out)
+                if fingers is not None:
+                    out.append(fingers)
+                    break
         return out
 
-    def stable(self, pose, fingers, near) -> bool:
-        self.qps += 1
-        return statically_stable(self.system(pose, self.contacts(pose, near), fingers),
-                                 self.solver)
+    def new_hand(self, node: Node, near, taken) -> tuple[Finger, ...] | None:
+        """One new placement from ``node`` (some fingers moved), or None when it is invalid,
+        already ``taken``, not allowed (vertical: the fingers that stay must hold the object
+        still) or cannot hold the object."""
+        new = list(node.fingers) if node.fingers else [None] * self.p.fingers
+        change = self.rng.random(self.p.fingers) < 0.5 if node.fingers else np.ones(
+            self.p.fingers, bool)
+        if not change.any():
+            change[int(self.rng.integers(self.p.fingers))] = True
+        for i in np.flatnonzero(change):
+            new[i] = self.random_finger(node.pose, near)
+        if any(f is None for f in new):
+            return None
+        fingers = tuple(new)
+        if fingers in taken:
+            return None
+        if self.p.kind != "vertical":
+            return fingers
+        kept = tuple(f for f, c in zip(node.fingers, change, strict=False) if not c
+                     ) if node.fingers else ()
+        if not self.stable(node, kept, near) or not self.holds(node, fingers, near):
+            return None
+        return fingers
+
+    def holds(self, node: Node, fingers, near) -> bool:
+        """`forces_feasible` at ``node`` with ``fingers`` (once per node and placement)."""
+        key = ("holds", fingers)
+        if key not in node.stable:
+            self.qps += 1
+            system = self.system(node.pose, self.node_contacts(node, near), fingers)
+            node.stable[key] = forces_feasible(system, self.solver, self.pool.get(system))
+        return node.stable[key]
+
+    def node_contacts(self, node: Node, near) -> Contacts:
+        if node.contacts is None:
+            node.contacts = self.contacts(node.pose, near)
+        return node.contacts
+
+    def stable(self, node: Node, fingers, near) -> bool:
+        """Whether ``node``'s pose is statically stable with ``fingers`` (once per node
+        and placement)."""
+        if fingers not in node.stable:
+            self.qps += 1
+            system = self.system(node.pose, self.node_contacts(node, near), fingers)
+            node.stable[fingers] = statically_stable(system, self.solver,
+                                                     self.pool.get(system))
+        return node.stable[fingers]
 
     # Algorithm 10 ---------------------------------------------------------------------
     def extend(self) -> int | None:
@@ -240,12 +304,14 @@ class Rrt:
             node.goal_tries += 1
         reach = self.prm.max_distance + 0.5
         near = self.near_walls(node.pose, reach)
-        contacts = self.contacts(node.pose, near)
+        contacts = self.node_contacts(node, near)
         vd = self.desired(node.pose, target, to_goal)
+        modes = None  # the lattice of the node's environment contacts, shared by the hands
         for fingers in self.hands(node, near):
             system = self.system(node.pose, contacts, fingers)
-            qp = PlanarQP(system, self.solver)
-            prims, n = autogenerate(system, vd, self.solver, qp)
+            if modes is None:
+                modes = system.lattice().mode_list() if system.n_env else [[]]
+            prims, n = autogenerate(system, vd, self.solver, self.pool.get(system), modes)
             self.qps += n
             good = [p for p in prims if float(p.velocity @ vd) > 1e-6
                     and np.linalg.norm(p.velocity) > self.prm.no_progress]
@@ -270,7 +336,7 @@ class Rrt:
         prm = self.prm
         modes = dict(zip(contacts.keys, prim.mode, strict=True))
         pose = np.asarray(pose, float).copy()
-        travelled, points = 0.0, []
+        travelled, points, marks = 0.0, [], []
         for step in range(int(prm.max_distance / prm.step) + 8):
             if step:
                 contacts = self.contacts(pose, near)
@@ -279,8 +345,7 @@ class Rrt:
                         k not in now and t != "+" for k, t in modes.items()):
                     break  # the contact set changed: a new node here
                 system = self.system(pose, contacts, fingers)
-                qp = PlanarQP(system, self.solver)
-                prim = qp.solve([modes[k] for k in contacts.keys],
+                prim = self.pool.get(system).solve([modes[k] for k in contacts.keys],
                                 self.desired(pose, target, to_goal))
                 self.qps += 1
                 if prim.status != "optimal":
@@ -308,13 +373,26 @@ class Rrt:
             forces = np.asarray(prim.finger_forces, float)
             modes = {k: t for k, t in modes.items() if k in set(contacts.keys)}
             step_modes = dict(zip(contacts.keys, prim.mode, strict=True))
+            marks.append((len(points), pose))
             for q in poses:
                 points.append(PathPoint(q, fingers, forces, step_modes))
             pose = poses[-1]
             travelled += h * speed
             if travelled >= prm.max_distance - 1e-9 or goal_reached(self.p, pose):
                 break
+        if marks and self.p.kind == "vertical" and not self.supported(pose, fingers, near):
+            # the last step left a state no forces can hold (e.g. lifted off the ground):
+            # end where it began, where this step's primitive balanced the object
+            n, pose = marks[-1]
+            del points[n:]
         return pose, points
+
+    def supported(self, pose, fingers, near) -> bool:
+        """Vertical: whether contact forces (`forces_feasible`) can hold the object at
+        ``pose`` with ``fingers``: a rollout never ends in a state nothing can hold."""
+        self.qps += 1
+        system = self.system(pose, self.contacts(pose, near), fingers)
+        return forces_feasible(system, self.solver, self.pool.get(system))
 
     def substeps(self, pose, v, h) -> list[np.ndarray]:
         """Poses along the step at most POSITION/ANGLE_RESOLUTION apart (the last is the
