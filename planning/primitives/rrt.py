@@ -103,6 +103,16 @@ def integrate(pose: np.ndarray, v: np.ndarray, h: float) -> np.ndarray:
     return np.array([p[0], p[1], th + w * h])
 
 
+def rotated(forces: np.ndarray, angle: float) -> np.ndarray:
+    """World-frame finger forces (rows) turned by ``angle``: within a rollout step the
+    fingers stick to the object, so their forces keep their contact-frame components
+    (the normal force stays at most force_max between the step's solves)."""
+    if forces.size == 0 or angle == 0.0:
+        return forces
+    c, s = math.cos(angle), math.sin(angle)
+    return forces @ np.array([[c, s], [-s, c]])
+
+
 def finger_world(size, pose, fingers, body=None) -> tuple[np.ndarray, np.ndarray]:
     """(n, 2) world points and (n, 2) inward normals of body-frame finger placements
     (``body``: their body-frame points and normals, when known)."""
@@ -374,8 +384,9 @@ class Rrt:
             modes = {k: t for k, t in modes.items() if k in set(contacts.keys)}
             step_modes = dict(zip(contacts.keys, prim.mode, strict=True))
             marks.append((len(points), pose))
-            for q in poses:
-                points.append(PathPoint(q, fingers, forces, step_modes))
+            for q in poses:  # forces held in the contact frames as the object turns
+                points.append(PathPoint(q, fingers, rotated(forces, q[2] - pose[2]),
+                                        step_modes))
             pose = poses[-1]
             travelled += h * speed
             if travelled >= prm.max_distance - 1e-9 or goal_reached(self.p, pose):

@@ -117,9 +117,7 @@ def test_lift_and_flip_states_are_held_and_fingers_move_only_when_stable():
             assert balance_feasible(state(a.pose, kept))
     assert changes >= 1
     for p in result.path:  # at most 4.5 N of normal force per finger
-        # a step's forces are solved at its first pose and the object turns at most 0.1 rad
-        # within it, so along the step f . n <= 4.5 + |f| |n' - n| <= 4.5 + 0.1 |f|
+        # a step's forces are solved at its first pose and turn with the object within it
         _, normals = finger_world(problem.size, p.pose, p.fingers)
         if len(normals):
-            slack = 0.1 * np.linalg.norm(p.finger_forces, axis=1) + 1e-4
-            assert np.all(np.sum(p.finger_forces * normals, axis=1) <= 4.5 + slack)
+            assert np.all(np.sum(p.finger_forces * normals, axis=1) <= 4.5 + 1e-6)
