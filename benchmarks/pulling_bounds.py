@@ -2,15 +2,18 @@
 
     python benchmarks/pulling_bounds.py [--quick] [--full-sweep] [--seed S]
 
-Protocol (section 2.6.1 and the authors' published code, see the project's facts file): centre of
-pressure at 2/3 centroid + 1/3 contact; the bounds sampled at the deviations linspace(-pi, pi, 201);
+Protocol (section 2.6.1 and the authors' published code, see the project's facts file): the bounds
+sampled at the deviations linspace(-pi, pi, 201);
 from 90 degrees, d rho / ds = bound(rho) (linear interpolation of the samples) is integrated until
 rho is within 1 degree of stable. Only the samples in [0, pi/2] enter that integral, so by default
 only those 51 are computed (--full-sweep computes all 201; the distances are identical).
 Sets: the 11 MIT objects, 10 contact points evenly spaced by arc length on each boundary (grid step
-4 mm; the thesis' MIT row omitted `butter`, so the 10-object row is the comparable one), and 30
-random bipods, tripods and quadrapods each (2 mm, contact at the centre of foot 1); Peshkin: the
+4 mm; centre of pressure 2/3 centroid + 1/3 contact; the thesis' MIT row omitted `butter`, so the
+10-object row is the comparable one), and 30 random bipods, tripods and quadrapods each (the
+authors' final sampler, `planning.pulling.npods`; 2 mm; contact at the centre of foot 1; centre
+of pressure the pod's centre of mass, as in the authors' generateObjectDataSet.m); Peshkin: the
 smallest disk about the centre of pressure enclosing the object, 5 mm. Exact-50: U = 2 / N.
+Statistics: one distance per case, mean and sample standard deviation, nothing dropped.
 Writes benchmarks/results/pulling_bounds.json (metres). Each case is a task of `systems.sweep`
 ({set, name, case index, seed, quick}: the worker rebuilds the case list, cached, and takes its
 case), resumable from benchmarks/results/pulling_bounds.jsonl; deterministic (no time limit).
@@ -41,12 +44,13 @@ RESULTS = Path(__file__).resolve().parent / "results" / "pulling_bounds.json"
 BOUNDS = ("exact", "exact-50", "peshkin")
 # Thesis Table 2.1: {(set, bound): ((upper mean, std), (lower mean, std))}.
 THESIS = TABLE_2_1
+NPOD_PROTOCOL = "authors-final-sampler, centre of pressure = centre of mass"
+Case = tuple[str, str, Region, np.ndarray, np.ndarray, float]
 
 
-def case_distances(region: Region, contact: np.ndarray, step: float, deviations: np.ndarray
-                   ) -> dict[str, tuple[float, float]]:
-    """{bound: (upper distance, lower distance)} for one object and contact point."""
-    cop = (2.0 / 3.0) * region.centroid + (1.0 / 3.0) * contact
+def case_distances(region: Region, contact: np.ndarray, cop: np.ndarray, step: float,
+                   deviations: np.ndarray) -> dict[str, tuple[float, float]]:
+    """{bound: (upper distance, lower distance)} for one object, contact and centre of pressure."""
     points = discretize(region, step)
     disk, disk_points = peshkin_points(region, cop, 0.005)
     runs = {
@@ -65,23 +69,26 @@ def case_distances(region: Region, contact: np.ndarray, step: float, deviations:
     return out
 
 
-def build_cases(quick: bool, seed: int) -> list[tuple[str, str, Region, np.ndarray, float]]:
-    """(set, object name, region, contact, step) for every case of the table."""
+def build_cases(quick: bool, seed: int) -> list[Case]:
+    """(set, object name, region, contact, centre of pressure, step) for every case."""
     cases = []
     for name, region in load_mit_objects().items():
         contacts = contact_points(region, 10)
         for c in contacts[:2] if quick else contacts:
-            cases.append(("MIT", name, region, c, 0.004))
+            # MIT: pressed down 30% at the contact (authors' generateObjectDataSet.m)
+            cop = (2.0 / 3.0) * region.centroid + (1.0 / 3.0) * c
+            cases.append(("MIT", name, region, c, cop, 0.004))
     rng = np.random.default_rng(seed)
     for feet, label in ((2, "Bipod"), (3, "Tripod"), (4, "Quadrapod")):
         for k in range(3 if quick else 30):
             region, contact = random_npod(feet, rng)
-            cases.append((label, f"{label.lower()}{k}", region, contact, 0.002))
+            # n-pods: the centre of pressure is the pod's centre of mass (same source)
+            cases.append((label, f"{label.lower()}{k}", region, contact, region.centroid, 0.002))
     return cases
 
 
 @functools.cache
-def _cases(quick: bool, seed: int) -> list[tuple[str, str, Region, np.ndarray, float]]:
+def _cases(quick: bool, seed: int) -> list[Case]:
     return build_cases(quick, seed)
 
 
@@ -93,13 +100,14 @@ def _deviations(full_sweep: bool) -> np.ndarray:
 
 def trial(task: dict, stop=None) -> tuple[str, str, dict]:
     """The sweep's trial: (set, name#index, {bound: (upper, lower)}) of one case."""
-    label, name, region, contact, step = _cases(task["quick"], task["seed"])[task["case"]]
+    label, name, region, contact, cop, step = _cases(task["quick"], task["seed"])[task["case"]]
     return (label, f"{name}#{task['case']}",
-            case_distances(region, contact, step, _deviations(task["full_sweep"])))
+            case_distances(region, contact, cop, step, _deviations(task["full_sweep"])))
 
 
 def _stats(values: list[float]) -> list[float]:
-    return [float(np.mean(values)), float(np.std(values))]
+    """Mean and sample standard deviation (N - 1, MATLAB's std as in analyzeObjectBounds.m)."""
+    return [float(np.mean(values)), float(np.std(values, ddof=1))]
 
 
 def summarise(results: list[tuple[str, str, dict]], sets: list[str], keep=None) -> list[dict]:
@@ -143,7 +151,9 @@ def main() -> None:
     tasks = [{"set": c[0], "name": c[1], "case": i, "seed": args.seed, "quick": args.quick,
               "full_sweep": args.full_sweep}
              for i, c in enumerate(_cases(args.quick, args.seed))]
-    done = run_sweep("pulling_bounds", tasks, trial, args, desc="Table 2.1", unit="case")
+    # the n-pod protocol is part of every key: lines of the earlier pods are not reused
+    done = run_sweep("pulling_bounds", tasks, trial, args, params={"npods": NPOD_PROTOCOL},
+                     desc="Table 2.1", unit="case")
     results = done.results
     seconds = time.perf_counter() - start + done.skipped_seconds
     # the thesis' MIT row: 10 objects (no butter); all 11 objects as an extra row

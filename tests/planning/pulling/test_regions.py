@@ -1,4 +1,4 @@
-"""Support regions, the authors' discretisation, MIT shapes and random n-pods."""
+"""Support regions, the authors' discretisation and the MIT shapes."""
 
 from __future__ import annotations
 
@@ -9,9 +9,8 @@ import pytest
 
 from planning.pulling.discretize import discretize, lattice_points
 from planning.pulling.mit_pushing_dataset import contact_points, load_mit_objects
-from planning.pulling.npods import MAX_SEMI_AXIS, POD_RADIUS, random_npod
 from planning.pulling.peshkin import peshkin_points
-from planning.pulling.regions import Ellipse, Polygon, Union, disk
+from planning.pulling.regions import Ellipse, Polygon, disk
 
 SQUARE = Polygon(np.array([[0.0, 0.0], [0.1, 0.0], [0.1, 0.1], [0.0, 0.1]]))
 
@@ -66,24 +65,6 @@ def test_mit_objects_load_from_the_package():
         assert c.shape == (10, 2)
         cop = (2 / 3) * region.centroid + (1 / 3) * c[0]
         assert region.contains(cop[None])[0]
-
-
-def test_random_npods_follow_the_protocol():
-    rng = np.random.default_rng(3)
-    for feet in (2, 3, 4):
-        pod, contact = random_npod(feet, rng)
-        assert len(pod.parts) == feet and isinstance(pod, Union)
-        assert contact == pytest.approx(pod.parts[0].center)
-        for k, foot in enumerate(pod.parts):
-            assert 0.0075 * math.pi * POD_RADIUS**2 <= foot.area <= 0.0125 * math.pi * POD_RADIUS**2
-            assert max(foot.a, foot.b) <= MAX_SEMI_AXIS + 1e-12
-            ang = math.atan2(foot.center[1], foot.center[0]) % (2 * math.pi)
-            assert k * 2 * math.pi / feet <= ang + 1e-12 <= (k + 1) * 2 * math.pi / feet + 1e-9
-        pts = discretize(pod, 0.002)
-        for i, f in enumerate(pod.parts):  # feet are disjoint
-            others = [g for j, g in enumerate(pod.parts) if j != i]
-            assert not any(g.contains(f.boundary_points(64)).any() for g in others)
-        assert len(pts) > 100 * feet
 
 
 def test_peshkin_disk_encloses_the_object():
