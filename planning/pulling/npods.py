@@ -36,7 +36,8 @@ AXIS_DRAWS = 100
 
 @dataclass(frozen=True)
 class Sector:
-    """The sector of angles [lo, hi] of the disk of radius `radius` about the origin."""
+    """The sector of angles [lo, hi] of the disk of radius `radius` about the origin (convex:
+    hi - lo <= pi, i.e. at least 2 feet)."""
 
     lo: float
     hi: float
@@ -62,7 +63,7 @@ class Sector:
         return min(self.exit_distance(point, direction), self.exit_distance(point, -direction))
 
     def max_chord(self) -> float:
-        """Half the longest of the sector's chord between its corners and its radius."""
+        """The authors' c_max: half the larger of the corner-to-corner chord and the radius."""
         corner = 2.0 * self.radius * math.sin(0.5 * min(self.hi - self.lo, math.pi))
         return 0.5 * max(corner, self.radius)
 
