@@ -81,8 +81,8 @@ def test_benchmark_interrupted_keeps_its_finished_trials(tmp_path):
     env = {**os.environ, "PYTHONPATH": str(REPO)}
     proc = subprocess.Popen(
         [sys.executable, str(REPO / "benchmarks" / "pulling_bounds.py"), "--output",
-         str(output)], cwd=tmp_path, env=env, stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE, text=True)
+         str(output), "--results-dir", str(tmp_path)], cwd=tmp_path, env=env,
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         time.sleep(15.0)  # some of the 130 cases are done
         proc.send_signal(signal.SIGTERM)
