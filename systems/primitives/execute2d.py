@@ -50,9 +50,15 @@ from pydrake.geometry import (
     Rgba,
     Sphere,
 )
-from pydrake.math import RigidTransform
+from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction
-from pydrake.multibody.tree import PdControllerGains, PlanarJoint, PrismaticJoint, SpatialInertia
+from pydrake.multibody.tree import (
+    FixedOffsetFrame,
+    PdControllerGains,
+    PlanarJoint,
+    PrismaticJoint,
+    SpatialInertia,
+)
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import TrajectorySource, VectorLogSink
@@ -90,13 +96,20 @@ def pair_friction(finger_mu: float, env_mu: float) -> tuple[float, float, float]
 
 @dataclass
 class Schedule:
-    """The plan in time: knot times, finger centre targets (n_knots, n_fingers, 3) and the
-    plan's object pose at each knot."""
+    """The plan in time: knot times, finger centre targets (n_knots, n_fingers, 3), the
+    plan's object pose at each knot and each finger's planned inward contact normal during
+    the interval that ends at the knot ((n_knots, n_fingers, 2), NaN when not in contact)."""
 
     times: np.ndarray
     fingers: np.ndarray
     poses: np.ndarray
     plan_end: float  # when the plan's last step ends
+    normals: np.ndarray | None = None
+
+    def normals_at(self, t: float) -> np.ndarray:
+        """(n_fingers, 2) planned contact normals at time t (NaN: not in contact)."""
+        k = int(np.clip(np.searchsorted(self.times, t, side="left"), 0, len(self.times) - 1))
+        return self.normals[k]
 
     def pose_at(self, t: float) -> np.ndarray:
         """The plan's object pose at time t (linear, angles unwrapped)."""
@@ -127,11 +140,17 @@ def schedule(problem: Problem2D, plan: PlanResult, scenario: Execute2DScenario) 
     current = [(c - f.clearance * m) if c is not None else home + [0.0, 0.0, 0.0]
                for c, m in zip(first, first_n, strict=True)]
     times, knots, poses = [0.0], [np.array(current)], [np.asarray(path[0].pose, float)]
+    free = np.full((n, 2), np.nan)
+    normals = [free]
 
-    def add(dt, targets, pose):
+    def add(dt, targets, pose, contact_normals=free):
         times.append(times[-1] + max(dt, 1e-3))
         knots.append(np.array(targets))
         poses.append(np.asarray(pose, float))
+        normals.append(contact_normals)
+
+    def in_contact(m):
+        return np.array([free[0] if x is None else x[:2] for x in m])
 
     add(0.2, current, path[0].pose)  # rest at the start
     prev_c, prev_n = first, first_n
@@ -164,9 +183,10 @@ def schedule(problem: Problem2D, plan: PlanResult, scenario: Execute2DScenario) 
         targets = [c[i] if c[i] is not None else knots[-1][i] for i in range(n)]
         finger_move = max(np.linalg.norm(p - q) for p, q in zip(targets, knots[-1], strict=True))
         dist = max(math.hypot(d[0], d[1]), abs(wrap(d[2])) * half_diag, finger_move)
-        add(dist / scenario.speed, targets, path[k].pose)
+        add(dist / scenario.speed, targets, path[k].pose, in_contact(m))
         prev_c, prev_n = c, m
-    return Schedule(np.array(times), np.array(knots), np.array(poses), times[-1])
+    return Schedule(np.array(times), np.array(knots), np.array(poses), times[-1],
+                    np.array(normals))
 
 
 def _proximity(mu: float, dissipation: float, compliant: float | None, size: float
@@ -188,6 +208,7 @@ class World2D:
     plant: object
     object_log: object
     finger_log: object
+    force_log: object  # the gantry actuators' forces (plan x, y, out per finger)
     schedule: Schedule
 
 
@@ -198,14 +219,22 @@ def build_world(problem: Problem2D, plan: PlanResult, scenario: Execute2DScenari
     mu_o, mu_f, mu_w = pair_friction(problem.finger_mu, problem.env_mu)
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
-    plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])  # top-down
+    vertical = problem.kind == "vertical"
+    r_wp = plane_rotation(problem.kind)
+    # top-down: no gravity (the table carries the weight; the limit surface is the damping);
+    # vertical: gravity along the plan's -y (world -z).
+    g = r_wp.multiply(np.array([0.0, -problem.gravity, 0.0])) if vertical else np.zeros(3)
+    plant.mutable_gravity_field().set_gravity_vector(g)
     w, h = problem.size
     model = plant.AddModelInstance(OBJECT)
     body = plant.AddRigidBody(OBJECT, model, SpatialInertia.SolidBoxWithMass(
         o.mass, w, h, o.thickness))
-    a = np.asarray(problem.limit_surface, float)
-    plant.AddJoint(PlanarJoint(f"{OBJECT}_planar", plant.world_frame(), body.body_frame(),
-                               o.damping / a))
+    # top-down: D = damping * A^-1 (the limit surface); vertical: `damping` on x, y, theta.
+    damping = (np.full(3, o.damping) if vertical
+               else o.damping / np.asarray(problem.limit_surface, float))
+    plane = plant.AddFrame(FixedOffsetFrame("plan_plane", plant.world_frame(),
+                                            RigidTransform(r_wp)))
+    plant.AddJoint(PlanarJoint(f"{OBJECT}_planar", plane, body.body_frame(), damping))
     shape = Box(w, h, o.thickness)
     plant.RegisterCollisionGeometry(body, RigidTransform(), shape, "object_collision",
                                     _proximity(mu_o, o.dissipation, o.hydroelastic_modulus,
@@ -214,7 +243,8 @@ def build_world(problem: Problem2D, plan: PlanResult, scenario: Execute2DScenari
                                  np.array(OBJECT_COLOR))
     walls = []
     for i, r in enumerate(problem.walls):
-        pose = RigidTransform(_rz(r.theta), [r.cx, r.cy, 0.0])
+        pose = RigidTransform(r_wp.multiply(RotationMatrix.MakeZRotation(r.theta)),
+                              r_wp.multiply(np.array([r.cx, r.cy, 0.0])))
         box = Box(r.w, r.h, o.thickness)
         walls.append(plant.RegisterCollisionGeometry(
             plant.world_body(), pose, box, f"wall{i}_collision",
@@ -226,7 +256,7 @@ def build_world(problem: Problem2D, plan: PlanResult, scenario: Execute2DScenari
     for i in range(problem.fingers):
         parent = plant.world_frame()
         carriage = None
-        for axis_name, axis in zip("xyz", np.eye(3), strict=True):
+        for axis_name, axis in zip("xyz", r_wp.matrix().T, strict=True):  # plan x, y, out
             name = f"finger{i}_{axis_name}"
             carriage = plant.AddRigidBody(f"{name}_carriage", gantry,
                                           SpatialInertia.SolidSphereWithMass(
@@ -241,6 +271,8 @@ def build_world(problem: Problem2D, plan: PlanResult, scenario: Execute2DScenari
             _proximity(mu_f, o.dissipation, None, f.radius)))
         plant.RegisterVisualGeometry(carriage, RigidTransform(), sphere, f"finger{i}_visual",
                                      np.array(FINGER_COLOR))
+    if vertical:  # the gantry carries its own weight: its actuators push the object only
+        plant.set_gravity_enabled(gantry, False)
     plant.Finalize()
     scene_graph.collision_filter_manager().Apply(
         CollisionFilterDeclaration().ExcludeBetween(GeometrySet(spheres), GeometrySet(walls)))
@@ -258,6 +290,8 @@ def build_world(problem: Problem2D, plan: PlanResult, scenario: Execute2DScenari
     finger_log = builder.AddNamedSystem("finger_log",
                                         VectorLogSink(2 * nq, scenario.publish_period))
     builder.Connect(plant.get_state_output_port(gantry), finger_log.get_input_port())
+    force_log = builder.AddNamedSystem("finger_force_log", VectorLogSink(nq, scenario.publish_period))
+    builder.Connect(plant.get_net_actuation_output_port(gantry), force_log.get_input_port())
     if meshcat is not None:
         MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat,
                                        MeshcatVisualizerParams(
@@ -265,15 +299,17 @@ def build_world(problem: Problem2D, plan: PlanResult, scenario: Execute2DScenari
         goal = problem.goal
         meshcat.SetObject("goal", Cylinder(problem.goal_tolerance[0], 0.02),
                           Rgba(0.9, 0.1, 0.1, 0.6))
-        meshcat.SetTransform("goal", RigidTransform([goal[0], goal[1], o.thickness / 2]))
+        meshcat.SetTransform("goal", RigidTransform(r_wp, r_wp.multiply(
+            np.array([goal[0], goal[1], o.thickness / 2]))))
     diagram = builder.Build()
-    return World2D(diagram, plant, object_log, finger_log, sched)
+    return World2D(diagram, plant, object_log, finger_log, force_log, sched)
 
 
-def _rz(theta: float):
-    from pydrake.math import RotationMatrix
-
-    return RotationMatrix.MakeZRotation(theta)
+def plane_rotation(kind: str) -> RotationMatrix:
+    """R_WP from the plan's frame (x, y, out of plane) to Drake's world: identity top-down;
+    vertical: the plan's x-y plane is the world's x-z plane (plan y = world z, up), so the
+    plan's (x, y, out) is the world's (x, -out, y) and its angle turns about -y."""
+    return RotationMatrix.MakeXRotation(math.pi / 2) if kind == "vertical" else RotationMatrix()
 
 
 def plan_problem(scenario: Execute2DScenario, interruption: Interruption | None = None
@@ -303,6 +339,9 @@ class Execution:
     object_states: np.ndarray  # (n, 6) [x, y, theta, vx, vy, w]
     finger_states: np.ndarray
     outcome: run_folder.Advanced
+    # Largest normal force of any finger, N: its gantry actuators' force (the carriages are
+    # light and, in the vertical plane, weightless) along the plan's contact normal.
+    max_finger_normal_force: float = 0.0
 
 
 def execute(problem: Problem2D, plan: PlanResult, scenario: Execute2DScenario,
@@ -341,13 +380,17 @@ def execute(problem: Problem2D, plan: PlanResult, scenario: Execute2DScenario,
     logged = world.object_log.FindLog(root)
     times, states = logged.sample_times(), logged.data().T
     fingers = world.finger_log.FindLog(root).data().T
+    forces = world.force_log.FindLog(root).data().T.reshape(-1, problem.fingers, 3)
+    normal = np.array([np.einsum("ij,ij->i", f[:, :2], world.schedule.normals_at(t))
+                       for t, f in zip(times, forces, strict=True)]).reshape(-1)
+    max_normal = float(np.nanmax(normal, initial=0.0)) if len(normal) else 0.0
     plan_end = np.asarray(plan.path[-1].pose, float)
     d = final - plan_end
     dev = max((float(np.hypot(*(s[:2] - world.schedule.pose_at(t)[:2])))
                for t, s in zip(times, states, strict=True)), default=0.0)
     return Execution(final, (float(np.hypot(d[0], d[1])), float(abs(wrap(d[2])))),
                      pose_error(problem, final), bool(goal_reached(problem, final)), dev,
-                     root.get_time(), times, states, fingers, outcome)
+                     root.get_time(), times, states, fingers, outcome, max_normal)
 
 
 def execution_metrics(problem: Problem2D, plan: PlanResult, ex: Execution) -> dict:
@@ -371,6 +414,7 @@ def execution_metrics(problem: Problem2D, plan: PlanResult, ex: Execution) -> di
         "simulated_time": ex.simulated_time,
         "stop_reason": ex.outcome.stop_reason or "plan executed",
         "solver_recoveries": len(ex.outcome.recoveries),
+        "max_finger_normal_force": ex.max_finger_normal_force,
     }
 
 
@@ -385,7 +429,9 @@ def run_execute2d(scenario: Execute2DScenario, output_root: Path | str = "runs",
     if replay and meshcat is None:
         cx, cy = np.mean(np.array(problem.bounds).reshape(2, 2), axis=1)
         span = max(problem.bounds[1] - problem.bounds[0], problem.bounds[3] - problem.bounds[2])
-        meshcat = run_folder.local_meshcat((cx, cy - 0.01, 1.2 * span), (cx, cy, 0.0))
+        camera, target = ((cx, -1.2 * span, cy), (cx, 0.0, cy)) if problem.kind == "vertical" \
+            else ((cx, cy - 0.01, 1.2 * span), (cx, cy, 0.0))
+        meshcat = run_folder.local_meshcat(camera, target)
     folder = run_folder.make_run_folder(output_root, scenario.name or "execute2d")
     outcome = run_folder.Advanced()
 

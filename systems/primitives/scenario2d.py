@@ -14,6 +14,7 @@ from pathlib import Path
 from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
 
+from planning.primitives.scenes2d import Problem2D
 from planning.value_checks import NON_NEGATIVE, POSITIVE, POSITIVE_OR_INF, SEED
 from systems.errors import ScenarioError
 from systems.scenario_files import FieldLocator, load_chain
@@ -40,10 +41,12 @@ class Plan2DSpec:
 class Object2DSpec:
     """The object in Drake: a box of the problem's size on a PlanarJoint (x, y, theta)."""
 
-    # Mass, kg (the joint's damping dominates its inertia: quasi-static).
+    # Mass, kg. Top-down: a stand-in (the joint's damping dominates its inertia:
+    # quasi-static); vertical plane: must be the problem's mass (gravity is real there).
     mass: float = 0.1
-    # Viscous damping of the planar joint, N s/m: D = damping * A^-1 on (vx, vy, w), the
-    # planner's limit surface A^-1 v = f (A = the problem's `limit_surface`).
+    # Viscous damping of the planar joint. Top-down (must be > 0), N s/m: D = damping * A^-1
+    # on (vx, vy, w), the planner's limit surface A^-1 v = f (A = the problem's
+    # `limit_surface`). Vertical plane: `damping` on each of x, y, theta (0: none).
     damping: float = 5.0
     # Thickness of the object and the walls along z, m.
     thickness: float = 1.0
@@ -52,7 +55,7 @@ class Object2DSpec:
     # Hunt-Crossley dissipation of its contacts, s/m.
     dissipation: float = 10.0
 
-    __checks__ = {"mass": POSITIVE, "damping": POSITIVE, "thickness": POSITIVE,
+    __checks__ = {"mass": POSITIVE, "damping": NON_NEGATIVE, "thickness": POSITIVE,
                   "hydroelastic_modulus": POSITIVE, "dissipation": NON_NEGATIVE}
 
 
@@ -70,6 +73,9 @@ class Finger2DSpec:
     kd: float = 6.0e2
     carriage_mass: float = 1.0
     # Largest force of each gantry joint, N (bounds the push when the plan and Drake part).
+    # Vertical plane: at most force_max * sqrt(1 + finger_mu^2), the largest force in the
+    # plan's finger cones. Each in-plane axis is limited on its own, so the finger's vertical
+    # force is at most this; its normal force is not limited exactly (metrics report it).
     force_limit: float = 100.0
     # A finger change: back off this far from the face, lift to `lift_height` above the
     # object's mid-plane, move over the new contact, lower and approach.
@@ -126,7 +132,7 @@ def resolve_problem(spec: Plan2DSpec, relative_to: Path) -> Path:
 
 def load_execute2d_scenario(path: str | Path) -> Execute2DScenario:
     """Loads `path` (and its chain of `base` files) into a checked Execute2DScenario; the
-    problem is loaded too (a vertical-plane problem is not supported: ScenarioError)."""
+    problem is loaded too and the scenario checked against it (ScenarioError)."""
     from systems.primitives.problem2d_files import load_problem
 
     path = Path(path)
@@ -138,15 +144,22 @@ def load_execute2d_scenario(path: str | Path) -> Execute2DScenario:
         raise locator.error("plan2d.problem", str(e)) from None
     problem = load_problem(problem_path, scenario.plan2d.seed, scenario.plan2d.time_limit)
     scenario.plan2d.problem = str(problem_path.resolve())
-    _check(scenario, locator, problem.kind)
+    _check(scenario, locator, problem)
     return scenario
 
 
-def _check(s: Execute2DScenario, locator: FieldLocator, kind: str) -> None:
-    if kind != "top-down":
-        raise locator.error("plan2d.problem", f"expected a top-down problem (Drake execution "
-                            f"of a {kind}-plane problem such as lift-and-flip is not "
-                            "supported yet)")
+def _check(s: Execute2DScenario, locator: FieldLocator, problem: Problem2D) -> None:
+    if problem.kind == "top-down" and s.object.damping <= 0:
+        raise locator.error("object.damping", "expected a positive number for a top-down "
+                            f"problem (the limit surface), got {s.object.damping}")
+    if problem.kind == "vertical" and s.object.mass != problem.mass:
+        raise locator.error("object.mass", f"expected the problem's mass {problem.mass} "
+                            f"(a vertical-plane problem), got {s.object.mass}")
+    largest = problem.force_max * math.hypot(1.0, problem.finger_mu)  # |f| in the plan's cones
+    if problem.kind == "vertical" and s.finger.force_limit > largest + 1e-9:
+        raise locator.error("finger.force_limit", f"expected at most force_max * sqrt(1 + "
+                            f"finger_mu^2) = {largest:.4g} (the largest finger force the plan "
+                            f"may use), got {s.finger.force_limit}")
     if s.finger.lift_height <= s.object.thickness / 2 + s.finger.radius:
         raise locator.error("finger.lift_height", f"expected more than half the thickness "
                             f"plus the finger radius, {s.object.thickness / 2 + s.finger.radius}"
