@@ -290,7 +290,8 @@ def build_world(problem: Problem2D, plan: PlanResult, scenario: Execute2DScenari
     finger_log = builder.AddNamedSystem("finger_log",
                                         VectorLogSink(2 * nq, scenario.publish_period))
     builder.Connect(plant.get_state_output_port(gantry), finger_log.get_input_port())
-    force_log = builder.AddNamedSystem("finger_force_log", VectorLogSink(nq, scenario.publish_period))
+    force_log = builder.AddNamedSystem("finger_force_log",
+                                       VectorLogSink(nq, scenario.publish_period))
     builder.Connect(plant.get_net_actuation_output_port(gantry), force_log.get_input_port())
     if meshcat is not None:
         MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat,

@@ -65,8 +65,9 @@ def test_easy_maze_plan_executes_in_drake():
     assert ex.max_deviation < 0.2
 
 
-def test_run_writes_the_run_folder(tmp_path: Path, capsys):
-    code = primitives(["run", str(MAZE_RUN), "--duration", "2.0", "--output-dir",
+@pytest.mark.parametrize("run_file", [MAZE_RUN, PROBLEMS_DIR / "lift-and-flip-run.yaml"])
+def test_run_writes_the_run_folder(tmp_path: Path, capsys, run_file):
+    code = primitives(["run", str(run_file), "--duration", "2.0", "--output-dir",
                        str(tmp_path), "--quiet"])
     assert code == 0
     folder = Path(json.loads(capsys.readouterr().out)["run_folder"])
@@ -85,7 +86,11 @@ def test_run_writes_the_run_folder(tmp_path: Path, capsys):
 
 
 @pytest.mark.parametrize("text, expected", [
-    ("plan2d:\n  problem: lift-and-flip\n", "plan2d.problem: expected a top-down problem"),
+    ("plan2d:\n  problem: lift-and-flip\n", "object.mass: expected the problem's mass 1.0"),
+    ("plan2d:\n  problem: lift-and-flip\nobject:\n  mass: 1.0\nfinger:\n  force_limit: 9\n",
+     "finger.force_limit: expected at most force_max * sqrt(1 + finger_mu^2) = 5.031"),
+    ("plan2d:\n  problem: maze\nobject:\n  damping: 0\n",
+     "object.damping: expected a positive number for a top-down problem"),
     ("plan2d:\n  problem: nowhere\n", "plan2d.problem: nowhere: no such problem"),
     ("plan2d:\n  problem: maze\nspeed: -1\n", "speed: expected a positive number"),
     ("plan2d:\n  problem: maze\nfinger:\n  preload: 0.5\n", "finger.preload: expected less"),
