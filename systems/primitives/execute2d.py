@@ -11,7 +11,7 @@
         replay.html       Meshcat's self-contained replay
         run.log           the log of the run
 
-The world (top-down problems only): the object is a box of the problem's size on a
+The world (top-down problems): the object is a box of the problem's size on a
 PlanarJoint (x, y, theta in the world's x-y plane) whose viscous damping
 D = damping * A^-1 stands in for the limit surface: the planner's Problem 5.4 is
 A^-1 v = sum b lambda, i.e. a force f on the object moves it at v = A f / damping, exactly
@@ -22,6 +22,13 @@ hydroelastic (compliant object, rigid walls and fingers) with Drake's pair frict
 2 a b / (a + b) set to the problem's finger and wall friction. The fingers do not collide with
 the walls: in the plan a finger is a point that may touch a wall; a finger change backs off,
 lifts over the object, moves and comes down on the new contact.
+
+The vertical plane (Lift and Flip): the plan's x-y plane is the world's x-z plane
+(`plane_rotation`), gravity along -z; the object (the problem's mass) on a PlanarJoint in that
+plane with no limit surface, the ground a rigid box, the fingers' gantry axes the plan's x, y
+and out of the plane, weightless (gravity off for the gantry) and each axis' actuator limited
+to `finger.force_limit` (at most force_max sqrt(1 + mu^2), the largest force in the plan's
+finger cones). The fingers do not collide with the ground (a planned finger may touch it).
 """
 
 from __future__ import annotations
