@@ -17,7 +17,7 @@ object:
   dissipation: 10.0
 finger:
   radius: 0.03
-  preload: 0.003
+  preload: 0.01          # m: 3 mm gave too little normal force where the plan drags or squeezes (README_exec2d.md)
   kp: 1.0e5
   kd: 600.0
   carriage_mass: 1.0

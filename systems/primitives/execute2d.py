@@ -21,7 +21,8 @@ the planned finger positions over time (position and velocity targets). Contact 
 hydroelastic (compliant object, rigid walls and fingers) with Drake's pair friction
 2 a b / (a + b) set to the problem's finger and wall friction. The fingers do not collide with
 the walls: in the plan a finger is a point that may touch a wall; a finger change backs off,
-lifts over the object, moves and comes down on the new contact.
+lifts over the object, moves and comes down on the new contact (a finger whose placement does
+not change holds its contact meanwhile).
 
 The vertical plane (Lift and Flip): the plan's x-y plane is the world's x-z plane
 (`plane_rotation`), gravity along -z; the object (the problem's mass) on a PlanarJoint in that
@@ -169,7 +170,17 @@ def schedule(problem: Problem2D, plan: PlanResult, scenario: Execute2DScenario) 
         same = tuple(path[k].fingers) == tuple(path[k - 1].fingers)
         if not same:  # transit: back off, lift, move over, lower, approach
             legs = [[], [], [], [], []]
+            before, after = path[k - 1].fingers, path[k].fingers
+            # a finger whose placement does not change holds its contact (Lift and Flip: the
+            # plan changes fingers where the object is stable with the ones that stay)
+            stays = [i < min(len(before), len(after)) and before[i] == after[i]
+                     for i in range(n)]
+            held = in_contact([prev_n[i] if stays[i] else None for i in range(n)])
             for i in range(n):
+                if stays[i]:
+                    for leg in legs:
+                        leg.append(prev_c[i])
+                    continue
                 a = prev_c[i] if prev_c[i] is not None else knots[-1][i]
                 back = a - f.clearance * prev_n[i] if prev_c[i] is not None else a
                 if c[i] is None:
@@ -185,7 +196,7 @@ def schedule(problem: Problem2D, plan: PlanResult, scenario: Execute2DScenario) 
                     leg.append(p)
             for leg in legs:
                 dist = max(np.linalg.norm(p - q) for p, q in zip(leg, knots[-1], strict=True))
-                add(dist / f.transit_speed + 0.05, leg, path[k - 1].pose)
+                add(dist / f.transit_speed + 0.05, leg, path[k - 1].pose, held)
         d = np.asarray(path[k].pose, float) - np.asarray(path[k - 1].pose, float)
         targets = [c[i] if c[i] is not None else knots[-1][i] for i in range(n)]
         finger_move = max(np.linalg.norm(p - q) for p, q in zip(targets, knots[-1], strict=True))

@@ -10,7 +10,7 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from planning.primitives.rrt import PathPoint, PlanResult, Rrt
-from systems.primitives.execute2d import build_world, execute, plan_problem
+from systems.primitives.execute2d import build_world, execute, plan_problem, schedule
 from systems.primitives.problem2d_files import PROBLEMS_DIR
 from systems.primitives.scenario2d import load_execute2d_scenario
 
@@ -87,3 +87,20 @@ def test_the_vertical_world_is_the_x_z_plane(lift):
     simulator.AdvanceTo(1.0)
     q = plant.GetPositions(context, plant.GetModelInstanceByName("object"))
     assert q[1] == pytest.approx(problem.size[1] / 2, abs=0.005) and abs(q[2]) < 1e-3
+
+
+def test_a_finger_change_keeps_the_finger_that_stays(lift):
+    """At a change of one of two fingers, the other holds its contact (the plan changes
+    fingers only where the object is stable with the ones that stay): its target does not
+    move while the changed finger backs off, lifts out of the plane and comes down."""
+    scenario, problem, plan = lift
+    pose = plan.path[0].pose
+    old, new = ((0, 0.3), (2, 0.5)), ((0, 0.3), (2, 0.7))
+    path = [PathPoint(pose, old, np.zeros((2, 2))), PathPoint(pose, new, np.zeros((2, 2)))]
+    sched = schedule(problem, _piece(plan, path), scenario)
+    change = sched.times > sched.times[2]  # after the rest and the first approach
+    kept, moved = sched.fingers[change, 0], sched.fingers[change, 1]
+    np.testing.assert_allclose(kept, np.broadcast_to(kept[0], kept.shape))
+    assert moved[:, 2].max() == pytest.approx(scenario.finger.lift_height)
+    assert np.isfinite(sched.normals[change, 0]).all()  # in contact throughout
+    assert np.isnan(sched.normals[change][:-1, 1]).all()  # the changed finger is not
