@@ -552,7 +552,7 @@ def section_5_6(results: Path, thesis) -> tuple[str, list[str]]:
             flagged.append(f"5.6 {r['problem']}")
         thesis_cell = ", ".join(f"{k.replace('_seconds', ' s')} {v}" for k, v in ref.items())
         drake = r.get("drake_final_error")
-        drake_cell = ("not yet supported" if not isinstance(drake, dict) else
+        drake_cell = ("not executed" if not isinstance(drake, dict) else
                       f"goal met {drake.get('goal_met')}/{drake.get('executed')}, median "
                       f"{drake.get('median_position_error_from_plan', math.nan):.2f} from the plan")
         rows.append(([r["problem"], r["trials"], r["successes"],
@@ -563,10 +563,10 @@ def section_5_6(results: Path, thesis) -> tuple[str, list[str]]:
             _table(["problem", "trials", "solved", "median s", "mean s", "thesis",
                     "Drake execution error"], rows),
             '<p class="note">The problems\' layouts and RRT parameters are this project\'s '
-            "(the thesis gives none); plans are executed open loop in Drake where top-down "
-            "(Lift and Flip's execution is not yet supported).</p>",
+            "(the thesis gives none); every plan is executed open loop in Drake (Lift and "
+            "Flip in the vertical x-z plane).</p>",
             _verdict(flagged, [])]
-    return "\n".join(body), ["5.6 Lift and Flip executed in Drake (not yet supported)"]
+    return "\n".join(body), []
 
 
 def section_hardware(results: Path, thesis) -> tuple[str, list[str]]:
