@@ -20,7 +20,7 @@ from systems.primitives.scenario2d import Execute2DScenario, load_execute2d_scen
 
 MAZE_RUN = PROBLEMS_DIR / "maze-run.yaml"
 # Maze seed 0 plans in ~3 s (a 372-pose path, 13 finger changes) and executes 45 simulated
-# seconds in ~4 s; measured final error from the plan's last pose 0.027 / 0.009 rad.
+# seconds in ~4 s; measured final error from the plan's last pose 0.024 / 0.014 rad (preload 0.01).
 FINAL_POSITION_BOUND = 0.1
 FINAL_ANGLE_BOUND = 0.1
 
