@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from planning.primitives.rrt import PathPoint, PlanResult, Rrt
+from planning.primitives.rrt import Node, PathPoint, PlanResult, Rrt
 from systems.primitives.execute2d import build_world, execute, plan_problem, schedule
 from systems.primitives.problem2d_files import PROBLEMS_DIR
 from systems.primitives.scenario2d import load_execute2d_scenario
@@ -17,7 +17,7 @@ from systems.primitives.scenario2d import load_execute2d_scenario
 LIFT_RUN = PROBLEMS_DIR / "lift-and-flip-run.yaml"
 # Seed 0's plan (~1 s): a lift about the ground corner (2.5, 0) with one finger under the
 # bottom edge and one on the top edge; path pose 25 is tilted by -0.8 rad, held by the
-# fingers on the corner (measured: held within 0.001 / 0.001 rad); pose 12 at -0.4 rad.
+# fingers on the corner (measured: held within 0.001 / 0.001 rad); pose 12 at -0.37 rad.
 TILTED = 25
 DROPPED = 12
 
@@ -45,7 +45,7 @@ def test_a_lift_is_tracked_and_the_tilted_rectangle_held(lift):
     held = piece[-1]
     assert abs(held.pose[2]) > 0.5
     near = list(range(len(problem.walls)))
-    assert Rrt(problem).stable(held.pose, held.fingers, near)
+    assert Rrt(problem).stable(Node(held.pose, held.fingers, -1, []), held.fingers, near)
     ex = execute(problem, _piece(plan, piece), scenario)
     assert ex.outcome.stop_reason == ""
     assert ex.max_deviation < 0.02, ex.max_deviation
@@ -60,7 +60,8 @@ def test_a_tilted_rectangle_without_fingers_falls(lift):
     piece = plan.path[:DROPPED + 1]
     held = piece[-1]
     assert abs(held.pose[2]) > 0.3
-    assert not Rrt(problem).stable(held.pose, (), list(range(len(problem.walls))))
+    near = list(range(len(problem.walls)))
+    assert not Rrt(problem).stable(Node(held.pose, held.fingers, -1, []), (), near)
     dropped = [*piece, PathPoint(held.pose.copy(), (), np.zeros((0, 2)))]
     ex = execute(problem, _piece(plan, dropped), scenario)
     assert abs(ex.final_pose[2]) < 0.02 and abs(ex.final_pose[1] - 0.25) < 0.01, ex.final_pose
