@@ -56,7 +56,7 @@ def _unlift(samples: np.ndarray, lifted: bool) -> np.ndarray:
 def enumerate_cs_modes(rows: ContactRows, tol: float = DEFAULT_TOL) -> CsModes:
     """Contacting/separating modes by the convex-hull method (Algorithm 4)."""
     normal, _, lifted = lift(rows)
-    faces = cone_faces(normal, tol)
+    faces = cone_faces(normal, tol, covers=False)
     keep = ~faces.tight[:, -1] if lifted else np.ones(len(faces), dtype=bool)
     sep = ~faces.tight[keep][:, : rows.n_contacts]
     order = lexsort_rows(sep) if sep.shape[1] else np.arange(sep.shape[0])

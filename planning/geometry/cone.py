@@ -15,6 +15,7 @@ from planning.geometry.hull import convex_hull_facets, polygon_facets
 from planning.geometry.interior import cone_relative_interior
 from planning.geometry.lattice import face_lattice
 from planning.geometry.linalg import DEFAULT_TOL, as_matrix, normalize_rows, null_space, row_space
+from planning.geometry.pointed_cone import MAX_ROWS, mask_bits, pointed_cone_faces
 from planning.geometry.polar import cone_cross_section, facet_rays
 
 
@@ -63,15 +64,58 @@ def _simplicial_faces(c: np.ndarray, implicit: np.ndarray, free: np.ndarray,
     return ConeFaces(tight, lineality + loose.sum(axis=1), samples, covers)
 
 
-def cone_faces(a: np.ndarray, tol: float = DEFAULT_TOL) -> ConeFaces:
+def _interior_fast(unit: np.ndarray, tol: float):
+    """(q, c) with q (d, r) an orthonormal row-space basis and c = unit @ q, when the
+    least-squares guess of `cone_relative_interior` already shows an interior (no implicit
+    equalities); None otherwise. One SVD serves the rank, the frame and the guess."""
+    w, s, vt = np.linalg.svd(unit, full_matrices=False)
+    r = int(np.count_nonzero(s > tol * max(1.0, float(s[0]))))
+    if r == 0:
+        return None
+    q = vt[:r].T
+    z = (w[:, :r].T @ np.ones(unit.shape[0])) / s[:r]
+    values = (w[:, :r] * s[:r]) @ z
+    guess = q @ z
+    if not np.all(values > 1e3 * tol * max(1.0, float(np.abs(guess).max()))):
+        return None
+    return q, unit @ q
+
+
+def _fast_faces(unit: np.ndarray, tol: float) -> ConeFaces | None:
+    """`cone_faces` of unit rows with no zero rows when the cone has an interior point: the
+    simplicial enumeration or the bit-mask double description; None to take the general path."""
+    n, d = unit.shape
+    fast = _interior_fast(unit, tol)
+    if fast is None:
+        return None
+    q, c = fast
+    r = c.shape[1]
+    lineality = d - r
+    none = np.zeros(n, dtype=bool)
+    if n == r and n <= SIMPLICIAL_MAX:
+        faces = _simplicial_faces(c, none, np.arange(n), lineality)
+        return ConeFaces(faces.tight, faces.dims, faces.samples @ q.T, faces.covers)
+    if n > MAX_ROWS:
+        return None
+    faces = pointed_cone_faces(c, tol)
+    return ConeFaces(mask_bits(faces.masks, n), faces.dims + lineality, faces.samples @ q.T,
+                     np.zeros((0, 2), np.int64))
+
+
+def cone_faces(a: np.ndarray, tol: float = DEFAULT_TOL, covers: bool = True) -> ConeFaces:
     """All faces of the cone {x : A x >= 0} (Theorem 4.1; degenerate cones included).
 
     Zero rows and implicit equalities (rows zero on the whole cone) are tight on every face;
     the lineality space is factored out before the hull, so the cross-section is a polytope.
+    ``covers=False`` allows the fast paths, which leave the Hasse diagram empty.
     """
     a = as_matrix(a, "A")
     n, d = a.shape
     unit, zero = normalize_rows(a, tol)
+    if not covers and n and not zero.any():
+        fast = _fast_faces(unit, tol)
+        if fast is not None:
+            return fast
     implicit = zero.copy()
     r_full, imp = cone_relative_interior(unit[~zero], tol)
     implicit[np.flatnonzero(~zero)[imp]] = True

@@ -1,0 +1,123 @@
+"""Faces of a full-dimensional pointed cone {z : C z >= 0} by double description, in bit masks.
+
+The hull step of Algorithm 4 without Qhull: the facets of the polar cross-section are the cone's
+extreme rays (eq. 4.12), found here by the double-description method (Motzkin et al.; Fukuda and
+Prodon's combinatorial adjacency test). Each ray's tight rows are one int64 bit mask, so a cone
+with up to 62 rows is handled with a few vectorised integer operations per inserted row. The
+faces are then the intersections of the rays' tight sets (the face lattice of section 4.5.1,
+closed under intersection), with the apex (every row tight) added.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from planning.geometry.linalg import DEFAULT_TOL
+
+MAX_ROWS = 62
+"""Most rows a bit-mask cone takes (one int64 bit per row, the sign bit left free)."""
+
+
+@dataclass(frozen=True)
+class MaskFaces:
+    """Faces of the cone: ``masks[j]`` the tight rows of face j as bits (bit i: row i),
+    ``dims[j]`` its dimension, ``samples[j]`` a relative-interior point (the sum of its rays)."""
+
+    masks: np.ndarray
+    dims: np.ndarray
+    samples: np.ndarray
+
+
+def _swar_popcount(x: np.ndarray) -> np.ndarray:
+    """Number of set bits of each int64 (SWAR bit count, for numpy < 2.0)."""
+    x = x.astype(np.uint64)
+    x = x - ((x >> np.uint64(1)) & np.uint64(0x5555555555555555))
+    x = (x & np.uint64(0x3333333333333333)) + ((x >> np.uint64(2)) & np.uint64(0x3333333333333333))
+    x = (x + (x >> np.uint64(4))) & np.uint64(0x0F0F0F0F0F0F0F0F)
+    return ((x * np.uint64(0x0101010101010101)) >> np.uint64(56)).astype(np.int64)
+
+
+popcount = getattr(np, "bitwise_count", _swar_popcount)
+
+
+def independent_rows(c: np.ndarray, tol: float) -> np.ndarray:
+    """Indices of rank-many independent rows of ``c`` (pivoted QR of c^T, |R_jj| > ``tol``)."""
+    qr, jpvt, _, _ = scipy.linalg.lapack.dgeqp3(c.T)[:4]
+    diag = np.abs(qr.diagonal())
+    return jpvt[: int(np.count_nonzero(diag > tol))].astype(np.int64) - 1
+
+
+def _initial_rays(c: np.ndarray, basis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Rays of the simplicial cone of the basis rows: C_B z = e_j, tight on the other rows."""
+    rays = np.linalg.inv(c[basis]).T
+    rays /= np.sqrt(np.einsum("ij,ij->i", rays, rays))[:, None]
+    bits = np.left_shift(np.int64(1), basis.astype(np.int64))
+    return rays, np.bitwise_or.reduce(bits) ^ bits
+
+
+def _insert(rays: np.ndarray, masks: np.ndarray, h: np.ndarray, bit: np.int64, need: int,
+            tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """One double-description step: intersect the cone with h z >= 0 (``bit``: h's row bit,
+    ``need``: r - 2, the fewest common tight rows two adjacent rays can have)."""
+    v = rays @ h
+    pos, neg = v > tol, v < -tol
+    zero = ~(pos | neg)
+    masks = np.where(zero, masks | bit, masks)
+    if not neg.any():
+        return rays, masks
+    p, q = pos.nonzero()[0], neg.nonzero()[0]
+    common = masks[p][:, None] & masks[q][None, :]
+    ok = popcount(common) >= need
+    pp, qq = np.nonzero(ok)
+    common = common[pp, qq]
+    # Combinatorial test: no third ray is tight on every row the pair shares.
+    cover = (masks[None, :] & common[:, None]) == common[:, None]
+    adjacent = cover.sum(axis=1) == 2
+    pi, qi = p[pp[adjacent]], q[qq[adjacent]]
+    new = v[pi, None] * rays[qi] - v[qi, None] * rays[pi]
+    new /= np.sqrt(np.einsum("ij,ij->i", new, new))[:, None]
+    keep = ~neg
+    return (np.concatenate([rays[keep], new]),
+            np.concatenate([masks[keep], common[adjacent] | bit]))
+
+
+def _covers(level: np.ndarray, ray_masks: np.ndarray) -> np.ndarray:
+    """Tight sets of the faces covering the faces ``level`` (one dimension up): the smallest
+    faces holding a face and one more ray (tight set G & ray) that are inclusion-minimal (their
+    tight sets inclusion-maximal), the dual of the Kaibel-Pfetsch step of section 4.5.1."""
+    cand = level[:, None] & ray_masks[None, :]
+    proper = cand != level[:, None]
+    a, b = cand[:, :, None], cand[:, None, :]
+    bigger = ((a & b) == a) & (a != b) & proper[:, None, :]  # cand b strictly holds cand a
+    return np.unique(cand[proper & ~bigger.any(axis=2)])
+
+
+def pointed_cone_faces(c: np.ndarray, tol: float = DEFAULT_TOL) -> MaskFaces:
+    """All faces of {z : C z >= 0} for unit rows C (n, r) of rank r (pointed) with some z giving
+    C z > 0 (no implicit equalities), n <= `MAX_ROWS`."""
+    n, r = c.shape
+    if n > MAX_ROWS:
+        raise ValueError(f"at most {MAX_ROWS} rows, got {n}")
+    basis = independent_rows(c, 1e3 * tol)
+    if basis.size != r:
+        raise ValueError("rows must have full column rank")
+    rays, masks = _initial_rays(c, basis)
+    rest = np.ones(n, dtype=bool)
+    rest[basis] = False
+    for i in rest.nonzero()[0].tolist():
+        rays, masks = _insert(rays, masks, c[i], np.int64(1) << np.int64(i), r - 2, tol)
+    levels = [np.array([(1 << n) - 1], dtype=np.int64), masks]
+    while levels[-1].size > 1 or levels[-1][0] != 0:
+        levels.append(_covers(levels[-1], masks))
+    faces = np.concatenate(levels)
+    dims = np.repeat(np.arange(len(levels)), [lv.size for lv in levels])
+    inc = ((faces[:, None] & masks[None, :]) == faces[:, None]).astype(np.float64)
+    return MaskFaces(faces, dims, inc @ rays)
+
+
+def mask_bits(masks: np.ndarray, n: int) -> np.ndarray:
+    """Bit masks (f,) as a bool matrix (f, n), column i the bit of row i."""
+    return ((masks[:, None] >> np.arange(n, dtype=np.int64)[None, :]) & 1).astype(bool)
