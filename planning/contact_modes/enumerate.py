@@ -57,11 +57,12 @@ def enumerate_cs_modes(rows: ContactRows, tol: float = DEFAULT_TOL) -> CsModes:
     """Contacting/separating modes by the convex-hull method (Algorithm 4)."""
     normal, _, lifted = lift(rows)
     faces = cone_faces(normal, tol, covers=False)
-    keep = ~faces.tight[:, -1] if lifted else np.ones(len(faces), dtype=bool)
-    sep = ~faces.tight[keep][:, : rows.n_contacts]
+    sep, samples, dims = ~faces.tight, faces.samples, faces.dims
+    if lifted:
+        keep = sep[:, -1]
+        sep, samples, dims = sep[keep][:, : rows.n_contacts], samples[keep], dims[keep] - 1
     order = lexsort_rows(sep) if sep.shape[1] else np.arange(sep.shape[0])
-    dims = faces.dims[keep] - (1 if lifted else 0)
-    return CsModes(sep[order], _unlift(faces.samples[keep], lifted)[order], dims[order])
+    return CsModes(sep[order], _unlift(samples, lifted)[order], dims[order])
 
 
 def _component(normal: np.ndarray, tangent: np.ndarray, method: str, homog: bool, tol: float):

@@ -64,41 +64,21 @@ def _simplicial_faces(c: np.ndarray, implicit: np.ndarray, free: np.ndarray,
     return ConeFaces(tight, lineality + loose.sum(axis=1), samples, covers)
 
 
-def _interior_fast(unit: np.ndarray, tol: float):
-    """(q, c) with q (d, r) an orthonormal row-space basis and c = unit @ q, when the
-    least-squares guess of `cone_relative_interior` already shows an interior (no implicit
-    equalities); None otherwise. One SVD serves the rank, the frame and the guess."""
+def _fast_faces(unit: np.ndarray, tol: float) -> ConeFaces | None:
+    """`cone_faces` of unit rows with no zero rows, when the cone {x : A x >= 0} has an interior
+    point: the simplicial enumeration or the bit-mask double description on the rows' row space
+    (one SVD: rank and frame, as `row_space`). None when the general path is needed."""
+    n, d = unit.shape
     w, s, vt = np.linalg.svd(unit, full_matrices=False)
     r = int(np.count_nonzero(s > tol * max(1.0, float(s[0]))))
-    if r == 0:
-        return None
-    q = vt[:r].T
-    z = (w[:, :r].T @ np.ones(unit.shape[0])) / s[:r]
-    values = (w[:, :r] * s[:r]) @ z
-    guess = q @ z
-    if not np.all(values > 1e3 * tol * max(1.0, float(np.abs(guess).max()))):
-        return None
-    return q, unit @ q
-
-
-def _fast_faces(unit: np.ndarray, tol: float) -> ConeFaces | None:
-    """`cone_faces` of unit rows with no zero rows when the cone has an interior point: the
-    simplicial enumeration or the bit-mask double description; None to take the general path."""
-    n, d = unit.shape
-    fast = _interior_fast(unit, tol)
-    if fast is None:
-        return None
-    q, c = fast
-    r = c.shape[1]
-    lineality = d - r
-    none = np.zeros(n, dtype=bool)
-    if n == r and n <= SIMPLICIAL_MAX:
-        faces = _simplicial_faces(c, none, np.arange(n), lineality)
+    q, c = vt[:r].T, w[:, :r] * s[:r]  # c = unit @ q
+    if n == r and n <= SIMPLICIAL_MAX:  # independent rows: an interior always exists
+        faces = _simplicial_faces(c, np.zeros(n, dtype=bool), np.arange(n), d - r)
         return ConeFaces(faces.tight, faces.dims, faces.samples @ q.T, faces.covers)
-    if n > MAX_ROWS:
+    faces = pointed_cone_faces(c, tol) if 0 < r and n <= MAX_ROWS else None
+    if faces is None:  # implicit equalities, or rows beyond the bit masks
         return None
-    faces = pointed_cone_faces(c, tol)
-    return ConeFaces(mask_bits(faces.masks, n), faces.dims + lineality, faces.samples @ q.T,
+    return ConeFaces(mask_bits(faces.masks, n), faces.dims + (d - r), faces.samples @ q.T,
                      np.zeros((0, 2), np.int64))
 
 

@@ -31,53 +31,37 @@ class MaskFaces:
     samples: np.ndarray
 
 
-def _swar_popcount(x: np.ndarray) -> np.ndarray:
-    """Number of set bits of each int64 (SWAR bit count, for numpy < 2.0)."""
-    x = x.astype(np.uint64)
-    x = x - ((x >> np.uint64(1)) & np.uint64(0x5555555555555555))
-    x = (x & np.uint64(0x3333333333333333)) + ((x >> np.uint64(2)) & np.uint64(0x3333333333333333))
-    x = (x + (x >> np.uint64(4))) & np.uint64(0x0F0F0F0F0F0F0F0F)
-    return ((x * np.uint64(0x0101010101010101)) >> np.uint64(56)).astype(np.int64)
-
-
-popcount = getattr(np, "bitwise_count", _swar_popcount)
-
-
 def independent_rows(c: np.ndarray, tol: float) -> np.ndarray:
     """Indices of rank-many independent rows of ``c`` (pivoted QR of c^T, |R_jj| > ``tol``)."""
-    qr, jpvt, _, _ = scipy.linalg.lapack.dgeqp3(c.T)[:4]
-    diag = np.abs(qr.diagonal())
-    return jpvt[: int(np.count_nonzero(diag > tol))].astype(np.int64) - 1
+    qr, jpvt = scipy.linalg.lapack.dgeqp3(c.T)[:2]
+    return jpvt[: int(np.count_nonzero(np.abs(qr.diagonal()) > tol))].astype(np.int64) - 1
 
 
 def _initial_rays(c: np.ndarray, basis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Rays of the simplicial cone of the basis rows: C_B z = e_j, tight on the other rows."""
     rays = np.linalg.inv(c[basis]).T
     rays /= np.sqrt(np.einsum("ij,ij->i", rays, rays))[:, None]
-    bits = np.left_shift(np.int64(1), basis.astype(np.int64))
-    return rays, np.bitwise_or.reduce(bits) ^ bits
+    bits = np.left_shift(np.int64(1), basis)
+    return rays, bits.sum() - bits
 
 
-def _insert(rays: np.ndarray, masks: np.ndarray, h: np.ndarray, bit: np.int64, need: int,
+def _insert(rays: np.ndarray, masks: np.ndarray, h: np.ndarray, bit: int,
             tol: float) -> tuple[np.ndarray, np.ndarray]:
-    """One double-description step: intersect the cone with h z >= 0 (``bit``: h's row bit,
-    ``need``: r - 2, the fewest common tight rows two adjacent rays can have)."""
+    """One double-description step: intersect the cone with h z >= 0 (``bit``: h's row bit).
+    Rays on h gain the bit; a positive and a negative ray are adjacent when no third ray is
+    tight on every row they share (Fukuda and Prodon's combinatorial test, exact when the rays
+    are all the extreme rays of a pointed cone) and give one new ray on h."""
     v = rays @ h
     pos, neg = v > tol, v < -tol
-    zero = ~(pos | neg)
-    masks = np.where(zero, masks | bit, masks)
+    masks = masks | (~(pos | neg) * bit)
     if not neg.any():
         return rays, masks
-    p, q = pos.nonzero()[0], neg.nonzero()[0]
-    common = masks[p][:, None] & masks[q][None, :]
-    ok = popcount(common) >= need
-    pp, qq = np.nonzero(ok)
+    common = masks[:, None] & masks[None, :]
+    pp, qq = (pos[:, None] & neg[None, :]).nonzero()
     common = common[pp, qq]
-    # Combinatorial test: no third ray is tight on every row the pair shares.
-    cover = (masks[None, :] & common[:, None]) == common[:, None]
-    adjacent = cover.sum(axis=1) == 2
-    pi, qi = p[pp[adjacent]], q[qq[adjacent]]
-    new = v[pi, None] * rays[qi] - v[qi, None] * rays[pi]
+    adjacent = np.count_nonzero((masks[None, :] & common[:, None]) == common[:, None], 1) == 2
+    pp, qq = pp[adjacent], qq[adjacent]
+    new = v[pp, None] * rays[qq] - v[qq, None] * rays[pp]
     new /= np.sqrt(np.einsum("ij,ij->i", new, new))[:, None]
     keep = ~neg
     return (np.concatenate([rays[keep], new]),
@@ -95,27 +79,30 @@ def _covers(level: np.ndarray, ray_masks: np.ndarray) -> np.ndarray:
     return np.unique(cand[proper & ~bigger.any(axis=2)])
 
 
-def pointed_cone_faces(c: np.ndarray, tol: float = DEFAULT_TOL) -> MaskFaces:
-    """All faces of {z : C z >= 0} for unit rows C (n, r) of rank r (pointed) with some z giving
-    C z > 0 (no implicit equalities), n <= `MAX_ROWS`."""
+def pointed_cone_faces(c: np.ndarray, tol: float = DEFAULT_TOL) -> MaskFaces | None:
+    """All faces of {z : C z >= 0} for unit rows C (n, r) of rank r (a pointed cone), n <=
+    `MAX_ROWS`. Face dims run 0 (apex) to r. None when the cone has no interior point (some
+    row is tight on every ray: an implicit equality) or the rows are not of full rank."""
     n, r = c.shape
     if n > MAX_ROWS:
         raise ValueError(f"at most {MAX_ROWS} rows, got {n}")
     basis = independent_rows(c, 1e3 * tol)
     if basis.size != r:
-        raise ValueError("rows must have full column rank")
+        return None
     rays, masks = _initial_rays(c, basis)
     rest = np.ones(n, dtype=bool)
     rest[basis] = False
     for i in rest.nonzero()[0].tolist():
-        rays, masks = _insert(rays, masks, c[i], np.int64(1) << np.int64(i), r - 2, tol)
+        rays, masks = _insert(rays, masks, c[i], 1 << i, tol)
+    if np.bitwise_and.reduce(masks) != 0:
+        return None
     levels = [np.array([(1 << n) - 1], dtype=np.int64), masks]
-    while levels[-1].size > 1 or levels[-1][0] != 0:
+    for _ in range(r - 2):  # dims 2 .. r - 1; the only face of dim r is the whole cone
         levels.append(_covers(levels[-1], masks))
-    faces = np.concatenate(levels)
-    dims = np.repeat(np.arange(len(levels)), [lv.size for lv in levels])
+    faces = np.concatenate(levels + [np.zeros(1, np.int64)] * (r > 1))
+    sizes = [lv.size for lv in levels] + [1] * (r > 1)
     inc = ((faces[:, None] & masks[None, :]) == faces[:, None]).astype(np.float64)
-    return MaskFaces(faces, dims, inc @ rays)
+    return MaskFaces(faces, np.repeat(np.arange(len(sizes)), sizes), inc @ rays)
 
 
 def mask_bits(masks: np.ndarray, n: int) -> np.ndarray:

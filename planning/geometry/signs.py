@@ -17,8 +17,16 @@ def pack_signs(signs: np.ndarray) -> np.ndarray:
     return np.bitwise_or.reduce(s << shifts, axis=2)
 
 
+_BOOL_KEY_BITS = 52
+"""Most columns of a bool row packed into one exact float64 key (2^52 < 2^53)."""
+
+
 def lexsort_rows(signs: np.ndarray) -> np.ndarray:
-    """Permutation sorting the sign rows lexicographically."""
+    """Permutation sorting the sign rows lexicographically (stable)."""
+    if signs.dtype == bool and 0 < signs.shape[1] <= _BOOL_KEY_BITS:
+        # One binary number per row, first column most significant: exact in float64.
+        weights = np.ldexp(1.0, np.arange(signs.shape[1] - 1, -1, -1))
+        return np.argsort(signs @ weights, kind="stable")
     words = pack_signs(signs)
     return np.lexsort(words.T[::-1]) if words.shape[1] > 1 else np.argsort(words[:, 0],
                                                                               kind="stable")
