@@ -14,11 +14,12 @@ keeps the per-insertion work to a few vectorised operations.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
 
-from planning.geometry.linalg import DEFAULT_TOL
+from planning.geometry.linalg import DEFAULT_TOL, inverse
 
 
 @dataclass
@@ -58,23 +59,37 @@ def _orthant_pattern(one_sided: np.ndarray) -> np.ndarray:
     return digits.T - (~one_sided).astype(np.int8)
 
 
+@functools.lru_cache(maxsize=64)
+def _orthant_table(one_sided: tuple[bool, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray,
+                                                          np.ndarray]:
+    """The combinatorics of the orthant arrangement of D coordinate hyperplanes (an input-
+    independent table for each pattern of one-sided flags): sign rows, the indices of the
+    two-sided coordinates, ray incidence (+e_j for every j, then -e_j for two-sided j) and dims.
+    Read-only: shared by every call with the same flags."""
+    flags = np.array(one_sided, dtype=bool)
+    pattern = _orthant_pattern(flags)
+    two = (~flags).nonzero()[0]
+    cols = np.concatenate([np.arange(flags.shape[0]), two])
+    side = np.concatenate([np.ones(flags.shape[0], np.int8), -np.ones(two.size, np.int8)])
+    incidence = (pattern[:, cols] == side).astype(np.float64)
+    dims = (incidence @ np.ones(cols.size)).astype(np.int64)
+    for table in (pattern, two, incidence, dims):
+        table.setflags(write=False)
+    return pattern, two, incidence, dims
+
+
 def initial_arrangement(basis: np.ndarray, one_sided: np.ndarray) -> Arrangement:
     """Arrangement of D linearly independent hyperplanes (rows of ``basis``), step 3 of Alg. 6.
 
     One-sided rows only take signs 0, +, so there are 2^{d_s} 3^{D - d_s} faces; each face is
     the open orthant cone spanned by the rays B^{-1}(+-e_j) of its nonzero coordinates.
+    The sign and incidence tables are shared read-only arrays (`_orthant_table`).
     """
-    one_sided = np.asarray(one_sided, dtype=bool)
-    pattern = _orthant_pattern(one_sided)
-    inv = np.linalg.inv(basis)
+    pattern, two, incidence, dims = _orthant_table(tuple(np.asarray(one_sided, bool).tolist()))
+    inv = inverse(basis)
     unit = inv / np.sqrt(np.einsum("ij,ij->j", inv, inv))
     # Rays: +column j for every j, then -column j for the two-sided j.
-    two = (~one_sided).nonzero()[0]
     rays = np.concatenate([unit.T, -unit[:, two].T])
-    cols = np.concatenate([np.arange(one_sided.shape[0]), two])
-    side = np.concatenate([np.ones(one_sided.shape[0], np.int8), -np.ones(two.size, np.int8)])
-    incidence = (pattern[:, cols] == side).astype(np.float64)
-    dims = (incidence @ np.ones(cols.size)).astype(np.int64)
     return Arrangement(rays, incidence, dims, pattern)
 
 
@@ -91,8 +106,15 @@ def _split_faces(faces: _Faces, sidx: np.ndarray, pos: np.ndarray, neg: np.ndarr
     """Two-sided cut: each split face becomes its + part (in place), its - part and its 0 part
     (appended), each with the new rays of the split 2-faces in its closure."""
     inc, (f, r) = faces.incidence, faces.incidence.shape
-    two = inc[sidx[faces.dims[sidx] == 2]]
+    sdims = faces.dims[sidx]
+    two = inc[sidx[sdims == 2]]
     q, s = two.shape[0], sidx.shape[0]
+    if q == 0:  # no split 2-face, no new ray: only the + / - / 0 parts of the split faces
+        sub = inc[sidx]
+        out = np.concatenate([inc, sub * ~pos, sub * ~(pos | neg)])
+        out[sidx] *= ~neg
+        return _Faces(faces.rays, out, np.concatenate([faces.dims, sdims, sdims - 1]),
+                      np.concatenate([np.arange(f), sidx, sidx]))
     out = np.empty((f + 2 * s, r + q))
     out[:f, :r] = inc
     out[:f, r:] = (inc @ two.T) > 1.5
@@ -102,7 +124,6 @@ def _split_faces(faces: _Faces, sidx: np.ndarray, pos: np.ndarray, neg: np.ndarr
     np.multiply(sub[:, :r], ~(pos | neg), out=out[f + s :, :r])
     out[f : f + s, r:] = sub[:, r:]
     out[f + s :, r:] = sub[:, r:]
-    sdims = faces.dims[sidx]
     return _Faces(np.concatenate([faces.rays, _new_rays(two, faces.rays, v, tol)]), out,
                   np.concatenate([faces.dims, sdims, sdims - 1]),
                   np.concatenate([np.arange(f), sidx, sidx]))
@@ -147,6 +168,35 @@ def _cut(
     if sidx.size == 0:
         return _Faces(faces.rays[~neg], inc[keep][:, ~neg], faces.dims[keep], keep)
     return _split_one_sided(faces, sidx, keep, pos, neg, v, tol)
+
+
+def _two_sided_cuts(faces: _Faces, rows: np.ndarray, todo: np.ndarray, scope: np.ndarray,
+                    tol: float) -> _Faces:
+    """Insert the two-sided rows ``todo`` in order, each within its scope (the faces where its
+    scope row is zero). Which rows cross a face is checked for all of them at once, and a row
+    crossing none is dropped for good: faces only subdivide, each part keeping its parent's
+    signs, so a row that crosses no face now crosses none later."""
+    t = todo.size
+    # Columns: the rows, then their scope rows (a zero column when unscoped: zero everywhere).
+    cols = np.zeros((rows.shape[1], 2 * t))
+    cols[:, :t] = rows[todo].T
+    scoped = scope[todo] >= 0
+    cols[:, t:][:, scoped] = rows[scope[todo[scoped]]].T
+    while t:
+        v = faces.rays @ cols
+        side = np.concatenate([v > tol, v[:, :t] < -tol], axis=1)
+        seen = (faces.incidence @ side) > 0.5  # (f, 3t): some ray +, scope row +, some ray -
+        crossed = seen[:, :t] & seen[:, 2 * t :] & ~seen[:, t : 2 * t]
+        hit = crossed.any(axis=0)
+        if not hit.any():
+            break
+        k = int(hit.argmax())
+        vk = v[:, k]
+        faces = _split_faces(faces, crossed[:, k].nonzero()[0], vk > tol, vk < -tol, vk, tol)
+        later = np.flatnonzero(hit[k + 1 :]) + (k + 1)
+        cols = cols[:, np.concatenate([later, later + t])]
+        t = later.size
+    return faces
 
 
 def ray_signs(arr_rays: np.ndarray, incidence: np.ndarray, rows: np.ndarray,
@@ -221,11 +271,11 @@ def build_arrangement(
     in_basis = np.zeros(m, dtype=bool)
     in_basis[basis] = True
     rest = (~in_basis).nonzero()[0]
-    rest = np.concatenate([rest[one_sided[rest]], rest[~one_sided[rest]]])
-    for i, j, once in zip(rest.tolist(), scope[rest].tolist(), one_sided[rest].tolist(),
-                          strict=True):
+    for i in rest[one_sided[rest]].tolist():
+        j = scope[i]
         region = None if j < 0 else faces.incidence @ ((faces.rays @ rows[j]) > tol) < 0.5
-        faces = _cut(faces, rows[i], once, tol, region)
+        faces = _cut(faces, rows[i], True, tol, region)
+    faces = _two_sided_cuts(faces, rows, rest[~one_sided[rest]], scope, tol)
     signs = ray_signs(faces.rays, faces.incidence, rows, tol)
     scoped = ((scope >= 0) & ~in_basis).nonzero()[0]
     if scoped.size:

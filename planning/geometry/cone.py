@@ -14,7 +14,15 @@ import numpy as np
 from planning.geometry.hull import convex_hull_facets, polygon_facets
 from planning.geometry.interior import cone_relative_interior
 from planning.geometry.lattice import face_lattice
-from planning.geometry.linalg import DEFAULT_TOL, as_matrix, normalize_rows, null_space, row_space
+from planning.geometry.linalg import (
+    DEFAULT_TOL,
+    as_matrix,
+    inverse,
+    normalize_rows,
+    null_space,
+    pivoted_qr,
+    row_space,
+)
 from planning.geometry.pointed_cone import MAX_ROWS, mask_bits, pointed_cone_faces
 from planning.geometry.polar import cone_cross_section, facet_rays
 
@@ -58,7 +66,7 @@ def _simplicial_faces(c: np.ndarray, implicit: np.ndarray, free: np.ndarray,
     loose = ((j[:, None] >> np.arange(m)[None, :]) & 1).astype(bool)
     tight = np.tile(implicit, (j.size, 1))
     tight[:, free] = ~loose
-    samples = loose.astype(np.float64) @ np.linalg.inv(c).T
+    samples = loose.astype(np.float64) @ inverse(c).T
     lo, bit = np.nonzero(~loose)
     covers = np.column_stack([lo, lo | (1 << bit)]).astype(np.int64)
     return ConeFaces(tight, lineality + loose.sum(axis=1), samples, covers)
@@ -67,15 +75,15 @@ def _simplicial_faces(c: np.ndarray, implicit: np.ndarray, free: np.ndarray,
 def _fast_faces(unit: np.ndarray, tol: float) -> ConeFaces | None:
     """`cone_faces` of unit rows with no zero rows, when the cone {x : A x >= 0} has an interior
     point: the simplicial enumeration or the bit-mask double description on the rows' row space
-    (one SVD: rank and frame, as `row_space`). None when the general path is needed."""
+    (one pivoted QR: rank, frame and a basis of rows). None when the general path is needed."""
     n, d = unit.shape
-    w, s, vt = np.linalg.svd(unit, full_matrices=False)
-    r = int(np.count_nonzero(s > tol * max(1.0, float(s[0]))))
-    q, c = vt[:r].T, w[:, :r] * s[:r]  # c = unit @ q
+    basis, q = pivoted_qr(unit.T, 1e3 * tol)  # the rank test of `row_span`
+    r = basis.size
+    c = unit @ q
     if n == r and n <= SIMPLICIAL_MAX:  # independent rows: an interior always exists
         faces = _simplicial_faces(c, np.zeros(n, dtype=bool), np.arange(n), d - r)
         return ConeFaces(faces.tight, faces.dims, faces.samples @ q.T, faces.covers)
-    faces = pointed_cone_faces(c, tol) if 0 < r and n <= MAX_ROWS else None
+    faces = pointed_cone_faces(c, tol, basis) if 0 < r and n <= MAX_ROWS else None
     if faces is None:  # implicit equalities, or rows beyond the bit masks
         return None
     return ConeFaces(mask_bits(faces.masks, n), faces.dims + (d - r), faces.samples @ q.T,

@@ -30,8 +30,9 @@ def normalize_rows(a: np.ndarray, tol: float = DEFAULT_TOL) -> tuple[np.ndarray,
     """
     norms = np.sqrt(np.einsum("ij,ij->i", a, a))
     zero = norms <= tol
-    scale = np.where(zero, 0.0, 1.0 / np.where(zero, 1.0, norms))
-    return a * scale[:, None], zero
+    if zero.any():
+        norms[zero] = np.inf  # a / inf = 0
+    return a / norms[:, None], zero
 
 
 def _svd_rank(s: np.ndarray, tol: float) -> int:
@@ -91,6 +92,20 @@ def affine_hull_coordinates(
     origin = points.mean(axis=0)
     basis = row_space(points - origin, points.shape[1], tol)
     return (points - origin) @ basis, origin, basis
+
+
+def solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """x with a x = b for a square ``a`` (LAPACK dgesv called directly: a few microseconds on
+    the small systems of the mode enumeration, where np.linalg.solve's wrapper costs ~10)."""
+    lu, piv, x, info = scipy.linalg.lapack.dgesv(a, b)
+    if info != 0:
+        raise np.linalg.LinAlgError("Singular matrix")
+    return x
+
+
+def inverse(a: np.ndarray) -> np.ndarray:
+    """The inverse of a square matrix by `solve` (raises LinAlgError when singular)."""
+    return solve(a, np.eye(a.shape[0]))
 
 
 def pivoted_qr(a: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:

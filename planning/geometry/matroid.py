@@ -18,6 +18,7 @@ from planning.geometry.linalg import (
     normalize_rows,
     pivoted_qr,
     row_space,
+    solve,
 )
 
 
@@ -108,7 +109,7 @@ def row_span(
     basis = np.concatenate([idx1[piv1], idx2[piv2]])
     frame = np.concatenate([q1, q2], axis=1)
     coords = unit @ frame
-    coef = np.linalg.solve(coords[basis].T, coords.T) if basis.size else np.zeros((0, m))
+    coef = solve(coords[basis].T, coords.T) if basis.size else np.zeros((0, m))
     return RowSpan(unit, zero, basis, frame, np.abs(coef) > 1e3 * tol)
 
 
@@ -119,7 +120,9 @@ def group_components(span: RowSpan, groups: np.ndarray, n_groups: int) -> np.nda
     member[np.arange(groups.shape[0]), groups] = 1.0
     touch = (span.support @ member) > 0.5
     reach = ((touch.T.astype(np.float64) @ touch) > 0.5) | np.eye(n_groups, dtype=bool)
-    while not reach.all():
+    if reach.all():
+        return np.zeros(n_groups, dtype=np.int64)
+    while True:
         nxt = (reach.astype(np.float64) @ reach) > 0.5
         if np.array_equal(nxt, reach):
             break

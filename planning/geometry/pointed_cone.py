@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from planning.geometry.linalg import DEFAULT_TOL
+from planning.geometry.linalg import DEFAULT_TOL, inverse
 
 MAX_ROWS = 62
 """Most rows a bit-mask cone takes (one int64 bit per row, the sign bit left free)."""
@@ -39,7 +39,7 @@ def independent_rows(c: np.ndarray, tol: float) -> np.ndarray:
 
 def _initial_rays(c: np.ndarray, basis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Rays of the simplicial cone of the basis rows: C_B z = e_j, tight on the other rows."""
-    rays = np.linalg.inv(c[basis]).T
+    rays = inverse(c[basis]).T
     rays /= np.sqrt(np.einsum("ij,ij->i", rays, rays))[:, None]
     bits = np.left_shift(np.int64(1), basis)
     return rays, bits.sum() - bits
@@ -79,14 +79,16 @@ def _covers(level: np.ndarray, ray_masks: np.ndarray) -> np.ndarray:
     return np.unique(cand[proper & ~bigger.any(axis=2)])
 
 
-def pointed_cone_faces(c: np.ndarray, tol: float = DEFAULT_TOL) -> MaskFaces | None:
+def pointed_cone_faces(c: np.ndarray, tol: float = DEFAULT_TOL,
+                       basis: np.ndarray | None = None) -> MaskFaces | None:
     """All faces of {z : C z >= 0} for unit rows C (n, r) of rank r (a pointed cone), n <=
     `MAX_ROWS`. Face dims run 0 (apex) to r. None when the cone has no interior point (some
-    row is tight on every ray: an implicit equality) or the rows are not of full rank."""
+    row is tight on every ray: an implicit equality) or the rows are not of full rank.
+    ``basis``: r independent rows to start from (default: by pivoted QR)."""
     n, r = c.shape
     if n > MAX_ROWS:
         raise ValueError(f"at most {MAX_ROWS} rows, got {n}")
-    basis = independent_rows(c, 1e3 * tol)
+    basis = independent_rows(c, 1e3 * tol) if basis is None else basis
     if basis.size != r:
         return None
     rays, masks = _initial_rays(c, basis)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 
@@ -46,8 +48,10 @@ def unique_rows(signs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 _DIGITS_PER_KEY = 33
 
 
+@functools.lru_cache(maxsize=256)
 def key_weights(m: int) -> np.ndarray:
-    """(m, w) weights turning rows of m signs in {-1, 0, 1} into w exact float keys.
+    """(m, w) weights turning rows of m signs in {-1, 0, 1} into w exact float keys (an
+    input-independent table for each m, computed once and read-only).
 
     Entry j goes to word j // 33 with weight 3^(32 - j % 33): a balanced-ternary number, so
     comparing key rows lexicographically compares the sign rows lexicographically.
@@ -56,6 +60,7 @@ def key_weights(m: int) -> np.ndarray:
     j = np.arange(m)
     out = np.zeros((m, words))
     out[j, j // _DIGITS_PER_KEY] = 3.0 ** (_DIGITS_PER_KEY - 1 - j % _DIGITS_PER_KEY)
+    out.setflags(write=False)  # a shared table, one per m
     return out
 
 
