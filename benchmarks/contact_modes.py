@@ -1,6 +1,6 @@
 """Thesis Table 4.1: contact-mode enumeration times on Box-1/2/3, Quadruped, Arm-Box, Humanoid.
 
-    python benchmarks/contact_modes.py [--zonotope-cap 60] [--budget 0.5]
+    python benchmarks/contact_modes.py [--zonotope-cap 60] [--budget 0.5] [--busy-core]
 
 Each case is a model scene of `scenarios/contact_modes/` whose contacts Drake finds
 (`planning.contact_modes.drake_rows`). Per case: d, contacts, cs-modes (convex hull,
@@ -8,6 +8,9 @@ Algorithm 4) and all modes by the partial arrangement (section 4.6.2) and by zon
 (Algorithm 5), each the median of repeated warm runs, next to the thesis' times (C++ on a
 16-thread i7-7820X) and their ratios (thesis / ours: > 1 means faster here). The zonotope
 method runs in a child process with a time cap; a case over the cap is reported as skipped.
+``--busy-core`` keeps one more process spinning (a pure-Python loop) for the whole run, so the
+warm library calls `enumerate_cs_modes(rows)` and `enumerate_modes(rows, method="partial")` are
+timed while the other core is busy; the JSON records it with the load averages before and after.
 Writes `benchmarks/results/contact_modes.json`. Each case is a task of `systems.sweep`,
 resumable from `benchmarks/results/contact_modes.jsonl`; one worker by default: timings taken
 with more workers (or on Ray) share the machine and are not comparable.
@@ -16,6 +19,7 @@ with more workers (or on Ray) share the machine and are not comparable.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import multiprocessing
 import os
@@ -37,7 +41,7 @@ SCENES = {"Box-1": "box1", "Box-2": "box2", "Box-3": "box3", "Quadruped": "quadr
           "Arm-Box": "arm_box", "Humanoid": "humanoid"}
 
 
-def median_time(fn, budget: float, min_runs: int = 5, max_runs: int = 200) -> tuple[float, object]:
+def median_time(fn, budget: float, min_runs: int = 5, max_runs: int = 1000) -> tuple[float, object]:
     """Median wall time (s) of warm runs of ``fn`` (one warm-up run first) and its result."""
     result = fn()
     times = []
@@ -47,6 +51,28 @@ def median_time(fn, budget: float, min_runs: int = 5, max_runs: int = 200) -> tu
         fn()
         times.append(time.perf_counter() - t)
     return statistics.median(times), result
+
+
+def _spin() -> None:
+    """A busy core: spin until terminated."""
+    while True:
+        pass
+
+
+@contextlib.contextmanager
+def busy_core(enabled: bool):
+    """Keep one spinning child process alive inside the block (when ``enabled``)."""
+    if not enabled:
+        yield
+        return
+    child = multiprocessing.get_context("fork").Process(target=_spin, daemon=True)
+    child.start()
+    try:
+        time.sleep(0.2)  # let it reach the spin loop
+        yield
+    finally:
+        child.terminate()
+        child.join()
 
 
 def _zonotope_child(rows: ContactRows, budget: float, queue) -> None:
@@ -97,7 +123,8 @@ def run_case(name: str, cap: float, budget: float) -> dict:
 
 
 def trial(task: dict, stop=None) -> dict:
-    """The sweep's trial: one task {case, zonotope_cap, budget}."""
+    """The sweep's trial: one task {case, zonotope_cap, budget, busy_core} (the busy core is
+    kept by `main` around the whole sweep)."""
     return run_case(task["case"], task["zonotope_cap"], task["budget"])
 
 
@@ -119,28 +146,45 @@ def table(results: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def targets(results: list[dict], factor: float = 2.0) -> str:
+    """One line per method: the cases at least ``factor`` times faster than the thesis."""
+    lines = []
+    for key, label in (("ratio_cs", "cs-modes"), ("ratio_partial", "partial")):
+        short = [f"{r['case']} {r[key]:.2f}x" for r in results if r[key] < factor]
+        worst = min(r[key] for r in results)
+        verdict = "all cases" if not short else "short: " + ", ".join(short)
+        lines.append(f"{label} >= {factor:g}x the thesis: {verdict} (lowest {worst:.2f}x)")
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--zonotope-cap", type=float, default=60.0,
                         help="seconds allowed to the zonotope method per case (default 60)")
     parser.add_argument("--budget", type=float, default=0.5,
                         help="seconds of repeated runs per timing (default 0.5)")
+    parser.add_argument("--busy-core", action="store_true",
+                        help="time everything while one more process spins (the other core busy)")
     parser.add_argument("--output", type=Path, default=None,
                         help="the summary JSON (default: RESULTS-DIR/contact_modes.json)")
     add_sweep_arguments(parser, timing=True)
     args = parser.parse_args(argv)
-    tasks = [{"case": name, "zonotope_cap": args.zonotope_cap, "budget": args.budget}
-             for name in THESIS_MS]
-    done = run_sweep("contact_modes", tasks, trial, args, timing=True, desc="Table 4.1",
-                     unit="case")
+    tasks = [{"case": name, "zonotope_cap": args.zonotope_cap, "budget": args.budget,
+              "busy_core": args.busy_core} for name in THESIS_MS]
+    load_before = os.getloadavg()
+    with busy_core(args.busy_core):
+        done = run_sweep("contact_modes", tasks, trial, args, timing=True, desc="Table 4.1",
+                         unit="case")
     results = done.results
     print(table(results))
+    print(targets(results))
     for r in results:
         if "note" in r:
             print(f"note: {r['case']}: {r['note']}")
     output = args.output or args.results_dir / RESULTS.name
     output.parent.mkdir(parents=True, exist_ok=True)
-    meta = {"machine": platform.processor() or platform.machine(), "load_average": os.getloadavg(),
+    meta = {"machine": platform.processor() or platform.machine(), "busy_core": args.busy_core,
+            "load_average_before": load_before, "load_average": os.getloadavg(),
             "python":
             platform.python_version(), "timing": "median of warm runs", "units": "ms",
             "ratio": "thesis time / our time (> 1: faster than the thesis)"}

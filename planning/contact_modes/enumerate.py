@@ -39,7 +39,7 @@ class CsModes:
 
 def lift(rows: ContactRows) -> tuple[np.ndarray, np.ndarray, bool]:
     """Homogenised rows (eq. 4.26): ([N, phi] plus the row of t, [T, 0]) when any gap > 0."""
-    if not np.any(rows.gap > 0):
+    if not (rows.gap > 0).any():
         return rows.normal, rows.tangent, False
     n, k, d = rows.tangent.shape
     normal = np.vstack([np.column_stack([rows.normal, rows.gap]), np.eye(d + 1)[d]])

@@ -38,16 +38,27 @@ def _component_rows(contacts: np.ndarray, n: int, k: int) -> np.ndarray:
     return np.concatenate([contacts, n + (contacts[:, None] * k + np.arange(k)).ravel()])
 
 
+_DIM_SLOTS = 128.0
+"""Face dimensions are below this (the row space of the enumeration is far smaller)."""
+_EXACT_KEY = 2.0**53 / _DIM_SLOTS / 2
+"""Largest |key| for which key * _DIM_SLOTS - dim is still an exact float64 integer."""
+
+
 def merge_pieces(keys: np.ndarray, dims: np.ndarray) -> np.ndarray:
     """Indices of one piece per distinct key row, sorted by key, the highest-dimensional piece
     of each (its sample lies in the relative interior of the whole mode)."""
-    order = np.lexsort((-dims, *keys.T[::-1]))
+    if (keys.shape[1] == 1 and np.abs(keys).max(initial=0.0) < _EXACT_KEY
+            and dims.max(initial=0) < _DIM_SLOTS):
+        # One exact float key: the code, then the dimension (higher first) to break ties.
+        order = (keys[:, 0] * _DIM_SLOTS - dims).argsort(kind="stable")
+    else:
+        order = np.lexsort((-dims, *keys.T[::-1]))
     ks = keys[order]
     first = np.ones(order.shape[0], dtype=bool)
     if ks.shape[1] == 1:
         first[1:] = ks[1:, 0] != ks[:-1, 0]
     else:
-        first[1:] = np.any(ks[1:] != ks[:-1], axis=1)
+        first[1:] = (ks[1:] != ks[:-1]).any(axis=1)
     return order[first]
 
 
@@ -64,7 +75,7 @@ def _local_rows(span: RowSpan, contacts: np.ndarray, n: int, k: int):
     position of the row's contact normal among the nonzero rows, -1 for normals and for tangents
     whose normal is zero), the positions of its basis rows)."""
     m = span.unit.shape[0]
-    normal_of = np.concatenate([np.full(n, -1), np.repeat(np.arange(n), k)])
+    normal_of = np.concatenate([np.full(n, -1), np.arange(n).repeat(k)])
     if contacts.shape[0] == n and not span.zero.any():
         return np.arange(m), np.arange(m), normal_of, span.basis
     idx = _component_rows(contacts, n, k)
@@ -154,7 +165,7 @@ def partial_modes(
         return RawModes(np.zeros((1, 0, k + 1), np.int8), np.zeros((1, d)),
                         np.zeros(1, np.int64)), 0
     span = row_span(rows, np.arange(rows.shape[0]) < n, tol)
-    contact_of = np.concatenate([np.arange(n), np.repeat(np.arange(n), k)])
+    contact_of = np.concatenate([np.arange(n), np.arange(n).repeat(k)])
     labels = group_components(span, contact_of, n)
     groups = [(labels == c).nonzero()[0] for c in range(int(labels.max()) + 1)]
     parts = []

@@ -193,7 +193,7 @@ def _two_sided_cuts(faces: _Faces, rows: np.ndarray, todo: np.ndarray, scope: np
         k = int(hit.argmax())
         vk = v[:, k]
         faces = _split_faces(faces, crossed[:, k].nonzero()[0], vk > tol, vk < -tol, vk, tol)
-        later = np.flatnonzero(hit[k + 1 :]) + (k + 1)
+        later = hit[k + 1 :].nonzero()[0] + (k + 1)
         cols = cols[:, np.concatenate([later, later + t])]
         t = later.size
     return faces
@@ -204,9 +204,9 @@ def ray_signs(arr_rays: np.ndarray, incidence: np.ndarray, rows: np.ndarray,
     """Signs (f, m) of ``rows`` on the faces: + if some ray of the face is positive, - if some is
     negative, 0 if both or none (a face uncut by a row lies on one side of it)."""
     v = arr_rays @ rows.T
-    pos = (incidence @ (v > tol)) > 0.5
-    neg = (incidence @ (v < -tol)) > 0.5
-    return pos.astype(np.int8) - neg.astype(np.int8)
+    m = v.shape[1]
+    seen = (incidence @ np.concatenate([v > tol, v < -tol], axis=1)) > 0.5
+    return seen[:, :m].view(np.int8) - seen[:, m:].view(np.int8)
 
 
 def insert_hyperplane(

@@ -18,7 +18,7 @@ def as_matrix(a: np.ndarray, name: str, columns: int | None = None) -> np.ndarra
         raise ValueError(f"{name} must be a 2-D array, got shape {m.shape}")
     if columns is not None and m.shape[1] != columns:
         raise ValueError(f"{name} must have {columns} columns, got shape {m.shape}")
-    if not np.all(np.isfinite(m)):
+    if not np.isfinite(m).all():
         raise ValueError(f"{name} contains NaN or infinite entries")
     return m
 
@@ -120,7 +120,7 @@ def pivoted_qr(a: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
         return np.zeros(0, dtype=np.int64), np.zeros((d, 0))
     qr, jpvt, tau, _, _ = scipy.linalg.lapack.dgeqp3(a)
     kk = min(d, m)
-    rk = int(np.count_nonzero(np.abs(np.diag(qr)[:kk]) > tol))
+    rk = int(np.count_nonzero(np.abs(qr.diagonal()[:kk]) > tol))
     if rk == 0:
         return np.zeros(0, dtype=np.int64), np.zeros((d, 0))
     q, _, _ = scipy.linalg.lapack.dorgqr(qr[:, :rk], tau[:rk])
