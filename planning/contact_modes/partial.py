@@ -13,6 +13,7 @@ sorting packed codes lexicographically gives the lattice order.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -62,12 +63,14 @@ def merge_pieces(keys: np.ndarray, dims: np.ndarray) -> np.ndarray:
     return order[first]
 
 
-def _code_keys(sep: np.ndarray, tan: np.ndarray) -> np.ndarray:
-    """Sort keys of the codes [sep_i, tan_i1..tan_ik]_i without building them."""
-    f, nc, k = tan.shape
-    weights = key_weights(nc * (k + 1)).reshape(nc, k + 1, -1)
-    words = weights.shape[2]  # explicit sizes: k may be 0 (no tangent planes)
-    return sep @ weights[:, 0] + tan.reshape(f, nc * k) @ weights[:, 1:].reshape(nc * k, words)
+@functools.lru_cache(maxsize=256)
+def _code_columns(nc: int, k: int) -> np.ndarray:
+    """Columns of the sign matrix [normals, tangents contact by contact] in code order
+    [normal_i, tangents_i]_i (an input-independent table for each size)."""
+    cols = np.concatenate([np.arange(nc)[:, None], nc + np.arange(nc * k).reshape(nc, k)], axis=1)
+    cols = cols.ravel()
+    cols.setflags(write=False)
+    return cols
 
 
 def _local_rows(span: RowSpan, contacts: np.ndarray, n: int, k: int):
@@ -105,13 +108,17 @@ def component_modes(
     if nz.size < idx.size:
         signs = np.zeros((arr.signs.shape[0], idx.size), dtype=np.int8)
         signs[:, ~span.zero[idx]] = arr.signs
-    sep = signs[:, :nc] > 0
-    tan = signs[:, nc:].reshape(signs.shape[0], nc, k) * ~sep[:, :, None]
-    keys, dims = _code_keys(sep, tan), arr.dims
-    pick = merge_pieces(keys[sep[:, -1]], dims[sep[:, -1]]) if homog else merge_pieces(keys, dims)
+    # Normal signs are 0 or + (one-sided rows), so the code of contact i is its normal's sign
+    # then its tangents' signs, zeroed when it separates.
+    code = signs[:, _code_columns(nc, k)].reshape(signs.shape[0], nc, k + 1)
+    code[:, :, 1:] *= code[:, :, :1] == 0
+    keys, dims = code.reshape(code.shape[0], -1) @ key_weights(nc * (k + 1)), arr.dims
     if homog:
-        pick = sep[:, -1].nonzero()[0][pick]
-    code = np.concatenate([sep[pick][:, :, None].astype(np.int8), tan[pick]], axis=2)
+        lifted = (code[:, -1, 0] > 0).nonzero()[0]
+        pick = lifted[merge_pieces(keys[lifted], dims[lifted])]
+    else:
+        pick = merge_pieces(keys, dims)
+    code = code[pick]
     samples = (arr.incidence[pick] @ arr.rays) @ frame.T
     return RawModes(code, samples, dims[pick])
 
