@@ -8,9 +8,10 @@ Algorithm 4) and all modes by the partial arrangement (section 4.6.2) and by zon
 (Algorithm 5), each the median of repeated warm runs, next to the thesis' times (C++ on a
 16-thread i7-7820X) and their ratios (thesis / ours: > 1 means faster here). The zonotope
 method runs in a child process with a time cap; a case over the cap is reported as skipped.
-``--busy-core`` keeps one more process spinning (a pure-Python loop) for the whole run, so the
-warm library calls `enumerate_cs_modes(rows)` and `enumerate_modes(rows, method="partial")` are
-timed while the other core is busy; the JSON records it with the load averages before and after.
+``--busy-core`` keeps one more process spinning (a pure-Python loop) while the warm library calls
+`enumerate_cs_modes(rows)` and `enumerate_modes(rows, method="partial")` are timed (the targets:
+at least 2x faster than the thesis with the other core busy); the zonotope baseline runs without
+it. The JSON records the option and the load averages before and after.
 Writes `benchmarks/results/contact_modes.json`. Each case is a task of `systems.sweep`,
 resumable from `benchmarks/results/contact_modes.jsonl`; one worker by default: timings taken
 with more workers (or on Ray) share the machine and are not comparable.
@@ -24,6 +25,7 @@ import json
 import multiprocessing
 import os
 import platform
+import signal
 import statistics
 import time
 from pathlib import Path
@@ -54,7 +56,8 @@ def median_time(fn, budget: float, min_runs: int = 5, max_runs: int = 1000) -> t
 
 
 def _spin() -> None:
-    """A busy core: spin until terminated."""
+    """A busy core: spin until terminated (SIGTERM ends it quietly)."""
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     while True:
         pass
 
@@ -76,6 +79,7 @@ def busy_core(enabled: bool):
 
 
 def _zonotope_child(rows: ContactRows, budget: float, queue) -> None:
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # a cap kill is no interruption of the sweep
     seconds, lattice = median_time(lambda: enumerate_modes(rows, method="zonotope"), budget,
                                    min_runs=3)
     queue.put((seconds, len(lattice)))
@@ -95,19 +99,21 @@ def zonotope_time(rows: ContactRows, cap: float, budget: float) -> tuple[float |
     return queue.get(timeout=5)
 
 
-def run_case(name: str, cap: float, budget: float) -> dict:
-    """One row of the table: counts, median times (ms) and ratios thesis / ours."""
+def run_case(name: str, cap: float, budget: float, busy: bool = False) -> dict:
+    """One row of the table: counts, median times (ms) and ratios thesis / ours. ``busy``: the
+    two warm library calls of the targets are timed with one more process spinning."""
     path = SCENES_DIR / f"{SCENES[name]}.yaml"
     t = time.perf_counter()
     rows = scene_rows(load_scene(path), path).rows
     rows_ms = (time.perf_counter() - t) * 1e3
-    cs_s, cs = median_time(lambda: enumerate_cs_modes(rows), budget)
-    partial_s, lat = median_time(lambda: enumerate_modes(rows, method="partial"), budget)
+    with busy_core(busy):
+        cs_s, cs = median_time(lambda: enumerate_cs_modes(rows), budget)
+        partial_s, lat = median_time(lambda: enumerate_modes(rows, method="partial"), budget)
     zono_s, zono_n = zonotope_time(rows, cap, budget)
     thesis_cs, thesis_zono, thesis_partial = THESIS_MS[name]
     out = {"case": name, "scene": str(path.relative_to(SCENES_DIR.parent.parent)),
            "d": rows.dimension, "contacts": rows.n_contacts, "cs_modes": len(cs),
-           "modes": len(lat), "rows_ms": rows_ms, "cs_ms": cs_s * 1e3,
+           "modes": len(lat), "busy_core": busy, "rows_ms": rows_ms, "cs_ms": cs_s * 1e3,
            "partial_ms": partial_s * 1e3, "thesis_ms": {"cs": thesis_cs, "zonotope": thesis_zono,
                                                        "partial": thesis_partial}}
     out["ratio_cs"] = thesis_cs / out["cs_ms"]
@@ -123,9 +129,8 @@ def run_case(name: str, cap: float, budget: float) -> dict:
 
 
 def trial(task: dict, stop=None) -> dict:
-    """The sweep's trial: one task {case, zonotope_cap, budget, busy_core} (the busy core is
-    kept by `main` around the whole sweep)."""
-    return run_case(task["case"], task["zonotope_cap"], task["budget"])
+    """The sweep's trial: one task {case, zonotope_cap, budget, busy_core}."""
+    return run_case(task["case"], task["zonotope_cap"], task["budget"], task["busy_core"])
 
 
 def table(results: list[dict]) -> str:
@@ -164,7 +169,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--budget", type=float, default=0.5,
                         help="seconds of repeated runs per timing (default 0.5)")
     parser.add_argument("--busy-core", action="store_true",
-                        help="time everything while one more process spins (the other core busy)")
+                        help="time the cs-mode and partial calls while one more process spins "
+                             "(the other core busy)")
     parser.add_argument("--output", type=Path, default=None,
                         help="the summary JSON (default: RESULTS-DIR/contact_modes.json)")
     add_sweep_arguments(parser, timing=True)
@@ -172,9 +178,8 @@ def main(argv: list[str] | None = None) -> int:
     tasks = [{"case": name, "zonotope_cap": args.zonotope_cap, "budget": args.budget,
               "busy_core": args.busy_core} for name in THESIS_MS]
     load_before = os.getloadavg()
-    with busy_core(args.busy_core):
-        done = run_sweep("contact_modes", tasks, trial, args, timing=True, desc="Table 4.1",
-                         unit="case")
+    done = run_sweep("contact_modes", tasks, trial, args, timing=True, desc="Table 4.1",
+                     unit="case")
     results = done.results
     print(table(results))
     print(targets(results))

@@ -123,13 +123,6 @@ def component_modes(
     return RawModes(code, samples, dims[pick])
 
 
-def _grid(values: np.ndarray, axis: int, count: int) -> np.ndarray:
-    """``values`` (s, ...) reshaped to broadcast along axis ``axis`` of a ``count``-D grid."""
-    shape = [1] * count
-    shape[axis] = values.shape[0]
-    return values.reshape(shape + list(values.shape[1:]))
-
-
 def product_modes(
     parts: list[RawModes], groups: list[np.ndarray], span: RowSpan, n: int, k: int
 ) -> RawModes:
@@ -137,26 +130,30 @@ def product_modes(
     mode solves every component's rows at once: x = pinv(A) [A_1 x_1; ...; A_C x_C]."""
     if len(parts) == 1:
         return parts[0]
-    count = len(parts)
-    sizes = [p.code.shape[0] for p in parts]
     d = span.unit.shape[1]
-    code = np.zeros(sizes + [n, k + 1], dtype=np.int8)
-    dims = np.zeros(sizes, dtype=np.int64)
-    samples = np.zeros(sizes + [d])
     blocks = [_component_rows(g, n, k) for g in groups]
     pinv = np.linalg.pinv(span.unit[np.concatenate(blocks)])
-    start = 0
-    for axis, (part, g, rows) in enumerate(zip(parts, groups, blocks, strict=True)):
-        code[..., g, :] = _grid(part.code, axis, count)
-        dims = dims + _grid(part.dims, axis, count)
+    start, total, width = 0, 1, 0
+    code = np.zeros((1, 0, k + 1), dtype=np.int8)
+    samples, dims = np.zeros((1, d)), np.zeros(1, dtype=np.int64)
+    for part, rows in zip(parts, blocks, strict=True):
+        # Grow the flat (C-order) product one component at a time: one pass over each size.
+        size, nc = part.code.shape[0], part.code.shape[1]
+        grown = np.empty((total, size, width + nc, k + 1), dtype=np.int8)
+        grown[:, :, :width] = code[:, None]
+        grown[:, :, width:] = part.code[None]
+        total, width = total * size, width + nc
+        code = grown.reshape(total, width, k + 1)
         lift = span.unit[rows].T @ pinv[:, start : start + rows.size].T
-        samples += _grid(part.samples @ lift, axis, count)
+        samples = (samples[:, None, :] + (part.samples @ lift)[None, :, :]).reshape(-1, d)
+        dims = (dims[:, None] + part.dims[None, :]).ravel()
         start += rows.size
-    out = RawModes(code.reshape(-1, n, k + 1), samples.reshape(-1, d), dims.ravel())
-    if np.array_equal(np.concatenate(groups), np.arange(n)):
-        return out
-    order = np.lexsort(sign_keys(out.code).T[::-1])
-    return RawModes(out.code[order], out.samples[order], out.dims[order])
+    contacts = np.concatenate(groups)
+    if np.array_equal(contacts, np.arange(n)):
+        return RawModes(code, samples, dims)
+    code = code[:, np.argsort(contacts)]  # contacts back in their order, then codes sorted
+    order = np.lexsort(sign_keys(code).T[::-1])
+    return RawModes(code[order], samples[order], dims[order])
 
 
 def partial_modes(
