@@ -48,18 +48,20 @@ _EXACT_KEY = 2.0**53 / _DIM_SLOTS / 2
 def merge_pieces(keys: np.ndarray, dims: np.ndarray) -> np.ndarray:
     """Indices of one piece per distinct key row, sorted by key, the highest-dimensional piece
     of each (its sample lies in the relative interior of the whole mode)."""
-    if (keys.shape[1] == 1 and np.abs(keys).max(initial=0.0) < _EXACT_KEY
-            and dims.max(initial=0) < _DIM_SLOTS):
-        # One exact float key: the code, then the dimension (higher first) to break ties.
-        order = (keys[:, 0] * _DIM_SLOTS - dims).argsort(kind="stable")
-    else:
-        order = np.lexsort((-dims, *keys.T[::-1]))
+    if keys.shape[0] and keys.shape[1] == 1:
+        key = keys[:, 0]
+        if abs(key).max() < _EXACT_KEY and dims.max() < _DIM_SLOTS:
+            # One exact float key: the code, then the dimension (higher first) to break ties.
+            order = (key * _DIM_SLOTS - dims).argsort(kind="stable")
+            ks = key[order]
+            first = np.empty(ks.shape[0], dtype=bool)
+            first[0] = True
+            np.not_equal(ks[1:], ks[:-1], out=first[1:])
+            return order[first]
+    order = np.lexsort((-dims, *keys.T[::-1]))
     ks = keys[order]
     first = np.ones(order.shape[0], dtype=bool)
-    if ks.shape[1] == 1:
-        first[1:] = ks[1:, 0] != ks[:-1, 0]
-    else:
-        first[1:] = (ks[1:] != ks[:-1]).any(axis=1)
+    first[1:] = (ks[1:] != ks[:-1]).any(axis=1)
     return order[first]
 
 
