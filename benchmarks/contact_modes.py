@@ -219,8 +219,9 @@ def main(argv: list[str] | None = None) -> int:
     output.parent.mkdir(parents=True, exist_ok=True)
     meta = {"machine": platform.processor() or platform.machine(), "busy_core": args.busy_core,
             "load_average_before": load_before, "load_average": os.getloadavg(),
-            "python":
-            platform.python_version(), "timing": "median of warm runs", "units": "ms",
+            "python": platform.python_version(),
+            "timing": "median of warm runs (*_ms: wall clock, *_cpu_ms: CPU time of the thread)",
+            "units": "ms",
             "ratio": "thesis time / our time (> 1: faster than the thesis)"}
     output.write_text(json.dumps({"meta": meta, "cases": results,
                                   "interrupted": done.interrupted}, indent=2) + "\n")
