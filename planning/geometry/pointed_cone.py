@@ -4,8 +4,9 @@ The hull step of Algorithm 4 without Qhull: the facets of the polar cross-sectio
 extreme rays (eq. 4.12), found here by the double-description method (Motzkin et al.; Fukuda and
 Prodon's combinatorial adjacency test). Each ray's tight rows are one int64 bit mask, so a cone
 with up to 62 rows is handled with a few vectorised integer operations per inserted row. The
-faces are then the intersections of the rays' tight sets (the face lattice of section 4.5.1,
-closed under intersection), with the apex (every row tight) added.
+faces (the face lattice of section 4.5.1) are then built one dimension at a time from the apex
+(every row tight) and the rays: the faces covering a face are the inclusion-minimal joins of it
+with one more ray, whose tight set is the intersection of the two tight sets.
 """
 
 from __future__ import annotations
