@@ -185,14 +185,15 @@ def _two_sided_cuts(faces: _Faces, rows: np.ndarray, todo: np.ndarray, scope: np
     while t:
         v = faces.rays @ cols
         side = np.concatenate([v > tol, v[:, :t] < -tol], axis=1)
-        seen = (faces.incidence @ side) > 0.5  # (f, 3t): some ray +, scope row +, some ray -
-        crossed = seen[:, :t] & seen[:, 2 * t :] & ~seen[:, t : 2 * t]
-        hit = crossed.any(axis=0)
+        # (3t, f), rows contiguous: some ray +, the scope row +, some ray - on each face.
+        seen = (side.T @ faces.incidence.T) > 0.5
+        crossed = seen[:t] & seen[2 * t :] & ~seen[t : 2 * t]
+        hit = crossed.any(axis=1)
         if not hit.any():
             break
         k = int(hit.argmax())
         vk = v[:, k]
-        faces = _split_faces(faces, crossed[:, k].nonzero()[0], vk > tol, vk < -tol, vk, tol)
+        faces = _split_faces(faces, crossed[k].nonzero()[0], vk > tol, vk < -tol, vk, tol)
         later = hit[k + 1 :].nonzero()[0] + (k + 1)
         cols = cols[:, np.concatenate([later, later + t])]
         t = later.size
