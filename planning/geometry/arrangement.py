@@ -135,16 +135,15 @@ def _split_one_sided(faces: _Faces, sidx: np.ndarray, keep: np.ndarray, pos: np.
     + part (the face minus its negative rays) and gains its 0 part."""
     inc = faces.incidence
     two = inc[sidx[faces.dims[sidx] == 2]]
-    contains = (inc @ two.T) > 1.5
     live = ~neg
-    r, q, nk, s = int(np.count_nonzero(live)), two.shape[0], keep.shape[0], sidx.shape[0]
-    out = np.empty((nk + s, r + q))
-    out[:nk, :r] = inc[keep][:, live]
-    out[:nk, r:] = contains[keep]
-    out[nk:, :r] = inc[sidx][:, live] * ~pos[live]
-    out[nk:, r:] = contains[sidx]
-    rays = np.concatenate([faces.rays[live], _new_rays(two, faces.rays, v, tol)])
-    return _Faces(rays, out, np.concatenate([faces.dims[keep], faces.dims[sidx] - 1]),
+    base, rays = inc[:, live], faces.rays[live]
+    if two.shape[0]:  # the new rays, in the closure of every face holding their 2-face
+        base = np.concatenate([base, (inc @ two.T) > 1.5], axis=1)
+        rays = np.concatenate([rays, _new_rays(two, faces.rays, v, tol)])
+    zero = base[sidx]
+    zero[:, : rays.shape[0] - two.shape[0]] *= ~pos[live]
+    return _Faces(rays, np.concatenate([base[keep], zero]),
+                  np.concatenate([faces.dims[keep], faces.dims[sidx] - 1]),
                   np.concatenate([keep, sidx]))
 
 
