@@ -39,7 +39,7 @@ class CsModes:
 
 def lift(rows: ContactRows) -> tuple[np.ndarray, np.ndarray, bool]:
     """Homogenised rows (eq. 4.26): ([N, phi] plus the row of t, [T, 0]) when any gap > 0."""
-    if not np.any(rows.gap > 0):
+    if not (rows.gap > 0).any():
         return rows.normal, rows.tangent, False
     n, k, d = rows.tangent.shape
     normal = np.vstack([np.column_stack([rows.normal, rows.gap]), np.eye(d + 1)[d]])
@@ -56,12 +56,13 @@ def _unlift(samples: np.ndarray, lifted: bool) -> np.ndarray:
 def enumerate_cs_modes(rows: ContactRows, tol: float = DEFAULT_TOL) -> CsModes:
     """Contacting/separating modes by the convex-hull method (Algorithm 4)."""
     normal, _, lifted = lift(rows)
-    faces = cone_faces(normal, tol)
-    keep = ~faces.tight[:, -1] if lifted else np.ones(len(faces), dtype=bool)
-    sep = ~faces.tight[keep][:, : rows.n_contacts]
+    faces = cone_faces(normal, tol, covers=False)
+    sep, samples, dims = ~faces.tight, faces.samples, faces.dims
+    if lifted:
+        keep = sep[:, -1]
+        sep, samples, dims = sep[keep][:, : rows.n_contacts], samples[keep], dims[keep] - 1
     order = lexsort_rows(sep) if sep.shape[1] else np.arange(sep.shape[0])
-    dims = faces.dims[keep] - (1 if lifted else 0)
-    return CsModes(sep[order], _unlift(faces.samples[keep], lifted)[order], dims[order])
+    return CsModes(sep[order], _unlift(samples, lifted)[order], dims[order])
 
 
 def _component(normal: np.ndarray, tangent: np.ndarray, method: str, homog: bool, tol: float):

@@ -13,6 +13,7 @@ sorting packed codes lexicographically gives the lattice order.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -38,25 +39,40 @@ def _component_rows(contacts: np.ndarray, n: int, k: int) -> np.ndarray:
     return np.concatenate([contacts, n + (contacts[:, None] * k + np.arange(k)).ravel()])
 
 
+_DIM_SLOTS = 128.0
+"""Face dimensions are below this (the row space of the enumeration is far smaller)."""
+_EXACT_KEY = 2.0**53 / _DIM_SLOTS / 2
+"""Largest |key| for which key * _DIM_SLOTS - dim is still an exact float64 integer."""
+
+
 def merge_pieces(keys: np.ndarray, dims: np.ndarray) -> np.ndarray:
     """Indices of one piece per distinct key row, sorted by key, the highest-dimensional piece
     of each (its sample lies in the relative interior of the whole mode)."""
+    if keys.shape[0] and keys.shape[1] == 1:
+        key = keys[:, 0]
+        if abs(key).max() < _EXACT_KEY and dims.max() < _DIM_SLOTS:
+            # One exact float key: the code, then the dimension (higher first) to break ties.
+            order = (key * _DIM_SLOTS - dims).argsort(kind="stable")
+            ks = key[order]
+            first = np.empty(ks.shape[0], dtype=bool)
+            first[0] = True
+            np.not_equal(ks[1:], ks[:-1], out=first[1:])
+            return order[first]
     order = np.lexsort((-dims, *keys.T[::-1]))
     ks = keys[order]
     first = np.ones(order.shape[0], dtype=bool)
-    if ks.shape[1] == 1:
-        first[1:] = ks[1:, 0] != ks[:-1, 0]
-    else:
-        first[1:] = np.any(ks[1:] != ks[:-1], axis=1)
+    first[1:] = (ks[1:] != ks[:-1]).any(axis=1)
     return order[first]
 
 
-def _code_keys(sep: np.ndarray, tan: np.ndarray) -> np.ndarray:
-    """Sort keys of the codes [sep_i, tan_i1..tan_ik]_i without building them."""
-    f, nc, k = tan.shape
-    weights = key_weights(nc * (k + 1)).reshape(nc, k + 1, -1)
-    words = weights.shape[2]  # explicit sizes: k may be 0 (no tangent planes)
-    return sep @ weights[:, 0] + tan.reshape(f, nc * k) @ weights[:, 1:].reshape(nc * k, words)
+@functools.lru_cache(maxsize=256)
+def _code_columns(nc: int, k: int) -> np.ndarray:
+    """Columns of the sign matrix [normals, tangents contact by contact] in code order
+    [normal_i, tangents_i]_i (an input-independent table for each size)."""
+    cols = np.concatenate([np.arange(nc)[:, None], nc + np.arange(nc * k).reshape(nc, k)], axis=1)
+    cols = cols.ravel()
+    cols.setflags(write=False)
+    return cols
 
 
 def _local_rows(span: RowSpan, contacts: np.ndarray, n: int, k: int):
@@ -64,7 +80,7 @@ def _local_rows(span: RowSpan, contacts: np.ndarray, n: int, k: int):
     position of the row's contact normal among the nonzero rows, -1 for normals and for tangents
     whose normal is zero), the positions of its basis rows)."""
     m = span.unit.shape[0]
-    normal_of = np.concatenate([np.full(n, -1), np.repeat(np.arange(n), k)])
+    normal_of = np.concatenate([np.full(n, -1), np.arange(n).repeat(k)])
     if contacts.shape[0] == n and not span.zero.any():
         return np.arange(m), np.arange(m), normal_of, span.basis
     idx = _component_rows(contacts, n, k)
@@ -94,22 +110,19 @@ def component_modes(
     if nz.size < idx.size:
         signs = np.zeros((arr.signs.shape[0], idx.size), dtype=np.int8)
         signs[:, ~span.zero[idx]] = arr.signs
-    sep = signs[:, :nc] > 0
-    tan = signs[:, nc:].reshape(signs.shape[0], nc, k) * ~sep[:, :, None]
-    keys, dims = _code_keys(sep, tan), arr.dims
-    pick = merge_pieces(keys[sep[:, -1]], dims[sep[:, -1]]) if homog else merge_pieces(keys, dims)
+    # Normal signs are 0 or + (one-sided rows), so the code of contact i is its normal's sign
+    # then its tangents' signs, zeroed when it separates.
+    code = signs[:, _code_columns(nc, k)].reshape(signs.shape[0], nc, k + 1)
+    code[:, :, 1:] *= code[:, :, :1] == 0
+    keys, dims = code.reshape(code.shape[0], -1) @ key_weights(nc * (k + 1)), arr.dims
     if homog:
-        pick = sep[:, -1].nonzero()[0][pick]
-    code = np.concatenate([sep[pick][:, :, None].astype(np.int8), tan[pick]], axis=2)
+        lifted = (code[:, -1, 0] > 0).nonzero()[0]
+        pick = lifted[merge_pieces(keys[lifted], dims[lifted])]
+    else:
+        pick = merge_pieces(keys, dims)
+    code = code[pick]
     samples = (arr.incidence[pick] @ arr.rays) @ frame.T
     return RawModes(code, samples, dims[pick])
-
-
-def _grid(values: np.ndarray, axis: int, count: int) -> np.ndarray:
-    """``values`` (s, ...) reshaped to broadcast along axis ``axis`` of a ``count``-D grid."""
-    shape = [1] * count
-    shape[axis] = values.shape[0]
-    return values.reshape(shape + list(values.shape[1:]))
 
 
 def product_modes(
@@ -119,26 +132,30 @@ def product_modes(
     mode solves every component's rows at once: x = pinv(A) [A_1 x_1; ...; A_C x_C]."""
     if len(parts) == 1:
         return parts[0]
-    count = len(parts)
-    sizes = [p.code.shape[0] for p in parts]
     d = span.unit.shape[1]
-    code = np.zeros(sizes + [n, k + 1], dtype=np.int8)
-    dims = np.zeros(sizes, dtype=np.int64)
-    samples = np.zeros(sizes + [d])
     blocks = [_component_rows(g, n, k) for g in groups]
     pinv = np.linalg.pinv(span.unit[np.concatenate(blocks)])
-    start = 0
-    for axis, (part, g, rows) in enumerate(zip(parts, groups, blocks, strict=True)):
-        code[..., g, :] = _grid(part.code, axis, count)
-        dims = dims + _grid(part.dims, axis, count)
+    start, total, width = 0, 1, 0
+    code = np.zeros((1, 0, k + 1), dtype=np.int8)
+    samples, dims = np.zeros((1, d)), np.zeros(1, dtype=np.int64)
+    for part, rows in zip(parts, blocks, strict=True):
+        # Grow the flat (C-order) product one component at a time: one pass over each size.
+        size, nc = part.code.shape[0], part.code.shape[1]
+        grown = np.empty((total, size, width + nc, k + 1), dtype=np.int8)
+        grown[:, :, :width] = code[:, None]
+        grown[:, :, width:] = part.code[None]
+        total, width = total * size, width + nc
+        code = grown.reshape(total, width, k + 1)
         lift = span.unit[rows].T @ pinv[:, start : start + rows.size].T
-        samples += _grid(part.samples @ lift, axis, count)
+        samples = (samples[:, None, :] + (part.samples @ lift)[None, :, :]).reshape(-1, d)
+        dims = (dims[:, None] + part.dims[None, :]).ravel()
         start += rows.size
-    out = RawModes(code.reshape(-1, n, k + 1), samples.reshape(-1, d), dims.ravel())
-    if np.array_equal(np.concatenate(groups), np.arange(n)):
-        return out
-    order = np.lexsort(sign_keys(out.code).T[::-1])
-    return RawModes(out.code[order], out.samples[order], out.dims[order])
+    contacts = np.concatenate(groups)
+    if np.array_equal(contacts, np.arange(n)):
+        return RawModes(code, samples, dims)
+    code = code[:, np.argsort(contacts)]  # contacts back in their order, then codes sorted
+    order = np.lexsort(sign_keys(code).T[::-1])
+    return RawModes(code[order], samples[order], dims[order])
 
 
 def partial_modes(
@@ -154,7 +171,7 @@ def partial_modes(
         return RawModes(np.zeros((1, 0, k + 1), np.int8), np.zeros((1, d)),
                         np.zeros(1, np.int64)), 0
     span = row_span(rows, np.arange(rows.shape[0]) < n, tol)
-    contact_of = np.concatenate([np.arange(n), np.repeat(np.arange(n), k)])
+    contact_of = np.concatenate([np.arange(n), np.arange(n).repeat(k)])
     labels = group_components(span, contact_of, n)
     groups = [(labels == c).nonzero()[0] for c in range(int(labels.max()) + 1)]
     parts = []

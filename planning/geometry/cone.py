@@ -14,7 +14,16 @@ import numpy as np
 from planning.geometry.hull import convex_hull_facets, polygon_facets
 from planning.geometry.interior import cone_relative_interior
 from planning.geometry.lattice import face_lattice
-from planning.geometry.linalg import DEFAULT_TOL, as_matrix, normalize_rows, null_space, row_space
+from planning.geometry.linalg import (
+    DEFAULT_TOL,
+    as_matrix,
+    inverse,
+    normalize_rows,
+    null_space,
+    pivoted_qr,
+    row_space,
+)
+from planning.geometry.pointed_cone import MAX_ROWS, mask_bits, pointed_cone_faces
 from planning.geometry.polar import cone_cross_section, facet_rays
 
 
@@ -57,21 +66,44 @@ def _simplicial_faces(c: np.ndarray, implicit: np.ndarray, free: np.ndarray,
     loose = ((j[:, None] >> np.arange(m)[None, :]) & 1).astype(bool)
     tight = np.tile(implicit, (j.size, 1))
     tight[:, free] = ~loose
-    samples = loose.astype(np.float64) @ np.linalg.inv(c).T
+    samples = loose.astype(np.float64) @ inverse(c).T
     lo, bit = np.nonzero(~loose)
     covers = np.column_stack([lo, lo | (1 << bit)]).astype(np.int64)
     return ConeFaces(tight, lineality + loose.sum(axis=1), samples, covers)
 
 
-def cone_faces(a: np.ndarray, tol: float = DEFAULT_TOL) -> ConeFaces:
+def _fast_faces(unit: np.ndarray, tol: float) -> ConeFaces | None:
+    """`cone_faces` of unit rows with no zero rows, when the cone {x : A x >= 0} has an interior
+    point: the simplicial enumeration or the bit-mask double description on the rows' row space
+    (one pivoted QR: rank, frame and a basis of rows). None when the general path is needed."""
+    n, d = unit.shape
+    basis, q = pivoted_qr(unit.T, 1e3 * tol)  # the rank test of `row_span`
+    r = basis.size
+    c = unit @ q
+    if n == r and n <= SIMPLICIAL_MAX:  # independent rows: an interior always exists
+        faces = _simplicial_faces(c, np.zeros(n, dtype=bool), np.arange(n), d - r)
+        return ConeFaces(faces.tight, faces.dims, faces.samples @ q.T, faces.covers)
+    faces = pointed_cone_faces(c, tol, basis) if 0 < r and n <= MAX_ROWS else None
+    if faces is None:  # implicit equalities, or rows beyond the bit masks
+        return None
+    return ConeFaces(mask_bits(faces.masks, n), faces.dims + (d - r), faces.samples @ q.T,
+                     np.zeros((0, 2), np.int64))
+
+
+def cone_faces(a: np.ndarray, tol: float = DEFAULT_TOL, covers: bool = True) -> ConeFaces:
     """All faces of the cone {x : A x >= 0} (Theorem 4.1; degenerate cones included).
 
     Zero rows and implicit equalities (rows zero on the whole cone) are tight on every face;
     the lineality space is factored out before the hull, so the cross-section is a polytope.
+    ``covers=False`` allows the fast paths, which leave the Hasse diagram empty.
     """
     a = as_matrix(a, "A")
     n, d = a.shape
     unit, zero = normalize_rows(a, tol)
+    if not covers and n and not zero.any():
+        fast = _fast_faces(unit, tol)
+        if fast is not None:
+            return fast
     implicit = zero.copy()
     r_full, imp = cone_relative_interior(unit[~zero], tol)
     implicit[np.flatnonzero(~zero)[imp]] = True

@@ -18,7 +18,7 @@ def as_matrix(a: np.ndarray, name: str, columns: int | None = None) -> np.ndarra
         raise ValueError(f"{name} must be a 2-D array, got shape {m.shape}")
     if columns is not None and m.shape[1] != columns:
         raise ValueError(f"{name} must have {columns} columns, got shape {m.shape}")
-    if not np.all(np.isfinite(m)):
+    if not np.isfinite(m).all():
         raise ValueError(f"{name} contains NaN or infinite entries")
     return m
 
@@ -30,8 +30,9 @@ def normalize_rows(a: np.ndarray, tol: float = DEFAULT_TOL) -> tuple[np.ndarray,
     """
     norms = np.sqrt(np.einsum("ij,ij->i", a, a))
     zero = norms <= tol
-    scale = np.where(zero, 0.0, 1.0 / np.where(zero, 1.0, norms))
-    return a * scale[:, None], zero
+    if zero.any():
+        norms[zero] = np.inf  # a / inf = 0
+    return a / norms[:, None], zero
 
 
 def _svd_rank(s: np.ndarray, tol: float) -> int:
@@ -93,6 +94,20 @@ def affine_hull_coordinates(
     return (points - origin) @ basis, origin, basis
 
 
+def solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """x with a x = b for a square ``a`` (LAPACK dgesv called directly: a few microseconds on
+    the small systems of the mode enumeration, where np.linalg.solve's wrapper costs ~10)."""
+    lu, piv, x, info = scipy.linalg.lapack.dgesv(a, b)
+    if info != 0:
+        raise np.linalg.LinAlgError("Singular matrix")
+    return x
+
+
+def inverse(a: np.ndarray) -> np.ndarray:
+    """The inverse of a square matrix by `solve` (raises LinAlgError when singular)."""
+    return solve(a, np.eye(a.shape[0]))
+
+
 def pivoted_qr(a: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
     """Rank-revealing QR of the columns of ``a`` (d x m) by LAPACK dgeqp3 (column pivoting).
 
@@ -105,7 +120,7 @@ def pivoted_qr(a: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
         return np.zeros(0, dtype=np.int64), np.zeros((d, 0))
     qr, jpvt, tau, _, _ = scipy.linalg.lapack.dgeqp3(a)
     kk = min(d, m)
-    rk = int(np.count_nonzero(np.abs(np.diag(qr)[:kk]) > tol))
+    rk = int(np.count_nonzero(np.abs(qr.diagonal()[:kk]) > tol))
     if rk == 0:
         return np.zeros(0, dtype=np.int64), np.zeros((d, 0))
     q, _, _ = scipy.linalg.lapack.dorgqr(qr[:, :rk], tau[:rk])

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 
@@ -17,8 +19,16 @@ def pack_signs(signs: np.ndarray) -> np.ndarray:
     return np.bitwise_or.reduce(s << shifts, axis=2)
 
 
+_BOOL_KEY_BITS = 52
+"""Most columns of a bool row packed into one exact float64 key (2^52 < 2^53)."""
+
+
 def lexsort_rows(signs: np.ndarray) -> np.ndarray:
-    """Permutation sorting the sign rows lexicographically."""
+    """Permutation sorting the sign rows lexicographically (stable)."""
+    if signs.dtype == bool and 0 < signs.shape[1] <= _BOOL_KEY_BITS:
+        # One binary number per row, first column most significant: exact in float64.
+        weights = np.ldexp(1.0, np.arange(signs.shape[1] - 1, -1, -1))
+        return np.argsort(signs @ weights, kind="stable")
     words = pack_signs(signs)
     return np.lexsort(words.T[::-1]) if words.shape[1] > 1 else np.argsort(words[:, 0],
                                                                               kind="stable")
@@ -38,8 +48,10 @@ def unique_rows(signs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 _DIGITS_PER_KEY = 33
 
 
+@functools.lru_cache(maxsize=256)
 def key_weights(m: int) -> np.ndarray:
-    """(m, w) weights turning rows of m signs in {-1, 0, 1} into w exact float keys.
+    """(m, w) weights turning rows of m signs in {-1, 0, 1} into w exact float keys (an
+    input-independent table for each m, computed once and read-only).
 
     Entry j goes to word j // 33 with weight 3^(32 - j % 33): a balanced-ternary number, so
     comparing key rows lexicographically compares the sign rows lexicographically.
@@ -48,6 +60,7 @@ def key_weights(m: int) -> np.ndarray:
     j = np.arange(m)
     out = np.zeros((m, words))
     out[j, j // _DIGITS_PER_KEY] = 3.0 ** (_DIGITS_PER_KEY - 1 - j % _DIGITS_PER_KEY)
+    out.setflags(write=False)  # a shared table, one per m
     return out
 
 
