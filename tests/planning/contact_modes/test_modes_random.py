@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from planning.contact_modes import (
@@ -28,7 +28,10 @@ AXES = [np.eye(3)[i] * s for i in range(3) for s in (1, -1)]
 
 def _assert_matches_brute_force(rows: ContactRows) -> None:
     lat = enumerate_modes(rows)
-    assert mode_set(lat) == mode_set(brute_force_modes(rows))
+    oracle = mode_set(brute_force_modes(rows))
+    if mode_set(lat) != oracle:  # modes thinner than the LPs' 1e-6 resolution: look closer
+        oracle = mode_set(brute_force_modes(rows, bound=1e9))
+    assert mode_set(lat) == oracle
     assert np.array_equal(np.unique(enumerate_cs_modes(rows).separating, axis=0), lat.cs_modes())
     for m in range(len(lat)):
         assert realized_tokens(rows, lat.samples[m]) == lat.tokens(m)
@@ -66,6 +69,7 @@ def test_random_2d(seed, n, degenerate):
 
 @SETTINGS
 @given(seed=st.integers(0, 2**31))
+@example(seed=1899)  # two modes with a 9e-7 margin: found at bound 1e9, not at 1e6
 def test_random_rows_with_gaps_and_low_rank(seed):
     """Raw rows: d = 4 but rank 3, one gap, one contact duplicated with a scaled copy."""
     rng = np.random.default_rng(seed)
