@@ -11,8 +11,9 @@ with `--no-execute`) every plan is also executed open loop in Drake
 (`systems.primitives.execute2d`, the settings of `scenarios/primitives2d/<problem>-run.yaml`;
 Lift and Flip in the vertical plane) and its final errors are recorded: per trial `drake`
 (errors from the plan's last pose and from the goal, goal met), per problem
-`drake_final_error` (their summary). Writes benchmarks/results/primitives_2d.json,
-replacing only the rows of the problems run.
+`drake_final_error` ([position, angle]: the medians of the errors from the plan's last pose)
+and `drake` (the summary: executed, goal met, medians, max). Writes
+benchmarks/results/primitives_2d.json, replacing only the rows of the problems run.
 """
 
 import argparse
@@ -88,6 +89,7 @@ def drake_summary(trials: list[dict]) -> dict | None:
 
 def summarize(name: str, trials: list[dict], limit: float) -> dict:
     ok = [t["seconds"] for t in trials if t["success"]]
+    drake = drake_summary(trials)
     return {"problem": name, "trials": len(trials), "successes": len(ok),
             "time_limit": limit,
             "median_seconds": float(np.median(ok)) if ok else None,
@@ -95,7 +97,10 @@ def summarize(name: str, trials: list[dict], limit: float) -> dict:
             "collision_free": all(t["max_penetration"] <= 0.01 for t in trials),
             "dense": all(t["max_position_step"] <= 0.1 and t["max_angle_step"] <= 0.05
                          for t in trials),
-            "drake_final_error": drake_summary(trials), "thesis": THESIS[name], "per_trial": trials}
+            # the issue's [position, angle]: medians of the final error from the plan's last pose
+            "drake_final_error": None if drake is None else [
+                drake["median_position_error_from_plan"], drake["median_angle_error_from_plan"]],
+            "drake": drake, "thesis": THESIS[name], "per_trial": trials}
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -123,7 +128,7 @@ def main(argv: list[str] | None = None) -> None:
             r = rows[name]
             print(f"{name}: {r['successes']}/{r['trials']}, median {r['median_seconds']} s, "
                   f"mean {r['mean_seconds']} s (thesis {THESIS[name]}); Drake "
-                  f"{r['drake_final_error']}")
+                  f"{r['drake']}")
     output.parent.mkdir(parents=True, exist_ok=True)
     order = [n for n in TRIALS if n in rows]
     output.write_text(json.dumps({"rows": [rows[n] for n in order]}, indent=2,

@@ -551,7 +551,7 @@ def section_5_6(results: Path, thesis) -> tuple[str, list[str]]:
         if below or slower:
             flagged.append(f"5.6 {r['problem']}")
         thesis_cell = ", ".join(f"{k.replace('_seconds', ' s')} {v}" for k, v in ref.items())
-        drake = r.get("drake_final_error")
+        drake = r.get("drake") or r.get("drake_final_error")  # older files: the dict there
         drake_cell = ("not executed" if not isinstance(drake, dict) else
                       f"goal met {drake.get('goal_met')}/{drake.get('executed')}, median "
                       f"{drake.get('median_position_error_from_plan', math.nan):.2f} from the plan")

@@ -2,7 +2,8 @@
 
 The kind of scenario is told by its fields: one with `primitive_task:` (or whose base has
 one) is a primitives scenario (`systems.primitives`), one with `plan2d:` a 2D plan executed in
-Drake (`systems.primitives.execute2d`), one with `problem:` a closed-loop
+Drake (`systems.primitives.execute2d`), a 2D problem file (`kind:`) the same with the shipped
+run settings for it, one with `problem:` a closed-loop
 rearrangement scenario (`systems.rearrangement`), any other a pulling scenario
 (`systems.pulling`). Each kind is loaded and checked before anything is built.
 """
@@ -52,6 +53,8 @@ KINDS = (
     ("primitive_task", "systems.primitives.scenario:load_primitives_scenario",
      "systems.primitives.run:run_primitives"),
     ("plan2d", "systems.primitives.scenario2d:load_execute2d_scenario",
+     "systems.primitives.execute2d:run_execute2d"),
+    ("kind", "systems.primitives.scenario2d:load_problem_run",  # a 2D problem file itself
      "systems.primitives.execute2d:run_execute2d"),
     ("problem", "systems.rearrangement.scenario:load_rearrangement_scenario",
      "systems.rearrangement.run:run_rearrangement"),

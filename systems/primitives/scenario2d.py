@@ -148,6 +148,27 @@ def load_execute2d_scenario(path: str | Path) -> Execute2DScenario:
     return scenario
 
 
+def load_problem_run(path: str | Path) -> Execute2DScenario:
+    """A problem file (`scenarios/primitives2d/maze.yaml`, or any with `kind:`) run as it
+    stands: planned with the file's seed and time limit and executed with the shipped run
+    settings for it (`<name>-run.yaml` beside the shipped problems when one exists, else
+    `maze-run.yaml` for a top-down and `lift-and-flip-run.yaml` for a vertical problem)."""
+    from systems.primitives.problem2d_files import PROBLEMS_DIR, load_problem
+
+    path = Path(path)
+    problem = load_problem(path)  # checked first: its errors name the problem file
+    run_file = PROBLEMS_DIR / f"{path.stem}-run.yaml"
+    if not run_file.is_file():
+        run_file = PROBLEMS_DIR / ("lift-and-flip-run.yaml" if problem.kind == "vertical"
+                                   else "maze-run.yaml")
+    scenario, locator = load_chain(run_file, Execute2DScenario)
+    scenario.name = path.stem
+    scenario.plan2d = Plan2DSpec(problem=str(path.resolve()), seed=problem.seed,
+                                 time_limit=problem.time_limit)
+    _check(scenario, locator, problem)
+    return scenario
+
+
 def _check(s: Execute2DScenario, locator: FieldLocator, problem: Problem2D) -> None:
     if problem.kind == "top-down" and s.object.damping <= 0:
         raise locator.error("object.damping", "expected a positive number for a top-down "

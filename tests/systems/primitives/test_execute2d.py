@@ -104,3 +104,30 @@ def test_bad_run_scenario_exits_2_with_one_line(tmp_path: Path, capsys, text, ex
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and expected in err, err
     assert not (tmp_path / "runs").exists() or not any((tmp_path / "runs").iterdir())
+
+
+@pytest.mark.parametrize("problem, run_file", [
+    ("maze.yaml", "maze-run.yaml"), ("narrow-passage.yaml", "narrow-passage-run.yaml"),
+    ("lift-and-flip.yaml", "lift-and-flip-run.yaml")])
+def test_a_problem_file_runs_with_its_shipped_run_settings(problem, run_file):
+    """`primitives run scenarios/primitives2d/maze.yaml` plans the problem file itself and
+    executes it with the run scenario shipped for it (same world, same timing)."""
+    from systems.run_command import load
+
+    scenario, runner = load(PROBLEMS_DIR / problem)
+    assert runner.__name__ == "run_execute2d"
+    shipped = load_execute2d_scenario(PROBLEMS_DIR / run_file)
+    assert Path(scenario.plan2d.problem) == (PROBLEMS_DIR / problem).resolve()
+    assert (scenario.plan2d.seed, scenario.speed, scenario.object, scenario.finger) == (
+        shipped.plan2d.seed, shipped.speed, shipped.object, shipped.finger)
+
+
+def test_a_bad_problem_file_run_exits_2_naming_it(tmp_path: Path, capsys):
+    text = (PROBLEMS_DIR / "maze.yaml").read_text().replace("fingers: 1", "fingers: 0")
+    path = tmp_path / "my-maze.yaml"
+    path.write_text(text)
+    code = primitives(["run", str(path), "--output-dir", str(tmp_path / "runs"), "--quiet"])
+    assert code == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "my-maze.yaml" in err and "fingers" in err, err
+    assert not (tmp_path / "runs").exists()
