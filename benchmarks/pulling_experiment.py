@@ -7,10 +7,12 @@ in the thesis' workspace of pull targets) with the planned pull of
 `scenarios/default.yaml`: bounds for the 25%-in-contact class (U = 4/N), the DDP planner
 over the eight holes, the ABB arm at 25 mm/s, the simulated OptiTrack. The rectangle stands
 on four random 16 mm pads (28% of its area): a true pressure distribution unknown to the
-planner. Trials whose every plan leaves the workspace are discarded and counted (the thesis
-discarded 4 of 80). Writes benchmarks/results/pulling_experiment.json. Trials are tasks of
-`systems.sweep` ({trial, seed}; each worker loads the scenario and its contact models once),
-resumable from benchmarks/results/pulling_experiment.jsonl.
+planner. Only plans that stay in the workspace and whose predicted final orientation band is
+at most 2 degrees wide are executed; trials without one are discarded, counted and
+recorded with the planner's reason (the thesis discarded 4 of 80). Writes
+benchmarks/results/pulling_experiment.json. Trials are tasks of `systems.sweep` ({trial,
+seed}; each worker loads the scenario and its contact models once), resumable from
+benchmarks/results/pulling_experiment.jsonl.
 """
 
 from __future__ import annotations
@@ -65,11 +67,16 @@ def run_trial(base: PullingScenario, models, trial: int, seed: int, folder: Path
     task = metrics["task"]
     row = {"trial": trial, "start": start.tolist(), "goal": goal.tolist(),
            "discarded": not task["planned"]}
-    if task["planned"]:
+    if not task["planned"]:
+        row["reason"] = task.get("reason", metrics["stop_reason"])
+    else:
         row.update(position_error_mm=1000 * task["goal_error"]["position_m"],
                    orientation_error_deg=task["goal_error"]["orientation_deg"],
                    hole=task["hole"], path_length=task["path_length"],
-                   completed=task["completed"])
+                   completed=task["completed"],
+                   predicted_yaw_bounds_deg=task["predicted_yaw_bounds_deg"],
+                   predicted_band_deg=task["predicted_band_deg"],
+                   plans_considered=task["plans_considered"])
     return row
 
 
@@ -93,6 +100,7 @@ def summarise(rows: list[dict], seconds: float) -> dict:
     for key in ("position_error_mm", "orientation_error_deg"):
         values = np.array([r[key] for r in kept])
         out[key] = [float(values.mean()), float(values.std())] if len(values) else None
+    out["discarded_trials"] = {r["trial"]: r.get("reason", "") for r in rows if r["discarded"]}
     out["rows"] = rows
     return out
 
@@ -106,6 +114,8 @@ def print_table(result: dict) -> None:
         text = f"{ours[0]:.2f} +- {ours[1]:.2f}" if ours else "n/a"
         thesis = f"{THESIS[key][0]:.2f} +- {THESIS[key][1]:.2f}"
         print(f"{key:<24}{text:>20}{thesis:>20}")
+    for number, reason in result.get("discarded_trials", {}).items():
+        print(f"discarded trial {number}: {reason}")
 
 
 def main(argv: list[str] | None = None) -> dict:

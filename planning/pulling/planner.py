@@ -1,6 +1,7 @@
 """Planning convergent pulls to a target pose (thesis section 2.5.3): a Dubins CSC path
 initialises the control-limited DDP of `ddp.py`, once per candidate contact point, and
-the lowest-cost plan that stays in the workspace wins (section 2.6.2).
+the lowest-cost plan that stays in the workspace wins (section 2.6.2), among the plans
+whose predicted final orientation band is narrow (a convergent plan, below).
 
 Poses are planar (x, y, yaw) of the body frame in the world. A contact model holds the
 contact point and the centre of pressure in the body frame and the Fourier fits of the
@@ -57,6 +58,14 @@ class PlannerSettings:
     max_step_factor: float = 1.5  # d_i <= factor * (Dubins length / N)
     iterations: int = 300
     initializations: int = 2  # DDP runs, from the shortest CSC paths (local minima)
+    # When no plan from those starts is executable: DDP from the next shortest CSC paths
+    # too, up to this many starts per contact (there are at most 4 CSC words).
+    fallback_initializations: int = 4
+    # Widest predicted final orientation band u_N - l_N (radians) of an executable plan;
+    # None: any. By Proposition 2.6 the body ends somewhere in [l_N, u_N]; a plan has
+    # converged when both bounds are within 1 degree of the target orientation (the
+    # convergence criterion of section 2.6.1), so its band is at most 2 degrees wide.
+    max_final_band: float | None = math.radians(2.0)
     cost: PullCost = PullCost()
 
 
@@ -78,6 +87,36 @@ class PullPlan:
     @property
     def length(self) -> float:
         return float(self.states[-1, 4])
+
+    @property
+    def final_band(self) -> float:
+        """u_N - l_N, the width of the predicted final orientation band (radians)."""
+        lower, upper = self.yaw_bounds
+        return upper - lower
+
+
+@dataclass(frozen=True)
+class PullSelection:
+    """The plan to execute, or None and why every candidate plan was rejected."""
+
+    plan: PullPlan | None
+    reason: str  # why `plan` is None ("" when there is a plan)
+    candidates: list[PullPlan]  # every plan considered, over the contact points and starts
+
+
+LEAVES_WORKSPACE = "leaves the workspace"
+WIDE_BAND = "predicted final orientation band too wide"
+
+
+def rejection(plan: PullPlan, settings: PlannerSettings) -> str:
+    """Why `plan` must not be executed ("" if it may): it leaves the workspace (section
+    2.6.2), or its predicted final orientation band is wider than
+    `settings.max_final_band` (it has not converged, Proposition 2.6)."""
+    if not plan.in_workspace:
+        return LEAVES_WORKSPACE
+    if settings.max_final_band is not None and not plan.final_band <= settings.max_final_band:
+        return WIDE_BAND
+    return ""
 
 
 def _nearest_turn(angle: float, reference: float) -> float:
@@ -112,28 +151,80 @@ def _inside(waypoints: np.ndarray, workspace: tuple[float, float, float, float] 
         & (waypoints[:, 1] >= workspace[2]) & (waypoints[:, 1] <= workspace[3])))
 
 
-def plan_pull(
+def pull_candidates(
     model: ContactModel, start: np.ndarray, goal: np.ndarray,
     settings: PlannerSettings = PlannerSettings(), contact_index: int = 0,
-    workspace: tuple[float, float, float, float] | None = None,
-) -> PullPlan:
-    """Plans pulls at `model`'s contact taking the body from pose `start` to `goal`: DDP
-    from each of the `settings.initializations` shortest CSC paths, keeping the cheapest
-    plan (that stays in the workspace, if any does). `workspace` = (x_min, x_max, y_min,
-    y_max) bounds the contact point's path."""
+    workspace: tuple[float, float, float, float] | None = None, first: int = 0,
+    count: int | None = None,
+) -> list[PullPlan]:
+    """DDP plans at `model`'s contact taking the body from pose `start` to `goal`, one from
+    each of the CSC paths `first` .. `first + count` (shortest first; count defaults to
+    `settings.initializations`). `workspace` = (x_min, x_max, y_min, y_max) bounds the
+    contact point's path."""
     theta0 = float(start[2]) + model.cop_angle
     theta_goal = float(goal[2]) + model.cop_angle
     p0, p1 = model.contact_in_world(start), model.contact_in_world(goal)
+    count = max(1, settings.initializations) if count is None else count
     # At the stable configuration the cop trails the contact: heading = theta - pi.
     paths = csc_paths(np.append(p0, theta0 - math.pi), np.append(p1, theta_goal - math.pi),
-                      settings.turning_radius)[: max(1, settings.initializations)]
+                      settings.turning_radius)[first:first + count]
     plans = []
     for path in paths:
         result = _optimize_from(model, path, theta0, theta_goal, p0, p1, settings)
         waypoints = result.states[:, :2]
         plans.append(PullPlan(contact_index, waypoints, result.states, result.cost,
                               _inside(waypoints, workspace)))
-    return min(plans, key=lambda p: (not p.in_workspace, p.cost))
+    return plans
+
+
+def _cheapest(plans: list[PullPlan], settings: PlannerSettings) -> PullPlan:
+    """The cheapest executable plan, else the cheapest plan."""
+    return min(plans, key=lambda p: (bool(rejection(p, settings)), p.cost))
+
+
+def plan_pull(
+    model: ContactModel, start: np.ndarray, goal: np.ndarray,
+    settings: PlannerSettings = PlannerSettings(), contact_index: int = 0,
+    workspace: tuple[float, float, float, float] | None = None,
+) -> PullPlan:
+    """The cheapest of `pull_candidates` (an executable one, if any is)."""
+    return _cheapest(pull_candidates(model, start, goal, settings, contact_index, workspace),
+                     settings)
+
+
+def _why_none(plans: list[PullPlan], settings: PlannerSettings, names: list[str]) -> str:
+    inside = [p for p in plans if p.in_workspace]
+    if not inside:
+        return f"every plan {LEAVES_WORKSPACE}"
+    narrowest = min(inside, key=lambda p: p.final_band)
+    return (f"every plan {LEAVES_WORKSPACE} or has its {WIDE_BAND} (the narrowest in the "
+            f"workspace: {math.degrees(narrowest.final_band):.1f} deg at "
+            f"{names[narrowest.contact_index]}; limit "
+            f"{math.degrees(settings.max_final_band):.1f} deg)")
+
+
+def select_pull(
+    models: list[ContactModel], start: np.ndarray, goal: np.ndarray,
+    settings: PlannerSettings = PlannerSettings(),
+    workspace: tuple[float, float, float, float] | None = None,
+    names: list[str] | None = None,
+) -> PullSelection:
+    """The lowest-cost executable plan (`rejection`) over the contact points, from the
+    `settings.initializations` shortest CSC starts per contact; when none is executable,
+    from the next starts too (up to `settings.fallback_initializations`). No plan: the
+    trial is discarded (section 2.6.2), with the reason (naming contacts by `names`)."""
+    names = names or [f"contact {i}" for i in range(len(models))]
+    plans: list[PullPlan] = []
+    first, count = 0, max(1, settings.initializations)
+    while True:
+        for i, m in enumerate(models):
+            plans += pull_candidates(m, start, goal, settings, i, workspace, first, count)
+        executable = [p for p in plans if not rejection(p, settings)]
+        if executable:
+            return PullSelection(min(executable, key=lambda p: p.cost), "", plans)
+        first, count = first + count, settings.fallback_initializations - first - count
+        if count <= 0:
+            return PullSelection(None, _why_none(plans, settings, names), plans)
 
 
 def plan_best_pull(
@@ -141,8 +232,5 @@ def plan_best_pull(
     settings: PlannerSettings = PlannerSettings(),
     workspace: tuple[float, float, float, float] | None = None,
 ) -> PullPlan | None:
-    """The lowest-cost plan over the contact points that stays in the workspace, or None
-    when every plan leaves it (section 2.6.2: such trials are discarded)."""
-    plans = [plan_pull(m, start, goal, settings, i, workspace) for i, m in enumerate(models)]
-    feasible = [p for p in plans if p.in_workspace]
-    return min(feasible, key=lambda p: p.cost) if feasible else None
+    """`select_pull`'s plan, or None when no plan is executable."""
+    return select_pull(models, start, goal, settings, workspace).plan

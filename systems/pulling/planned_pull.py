@@ -4,7 +4,9 @@ At build time the angular-velocity bounds of the body are computed at every cand
 for the chosen pressure class (at least `contact_fraction` of the support in contact,
 U = 1 / (fraction N) in (2.26)) and fitted with Fourier series. When the first pose
 measurement arrives, the controller's path planner runs the DDP planner from that pose to
-the goal at every hole and pulls along the cheapest plan that stays in the workspace.
+the goal at every hole and pulls along the cheapest plan that stays in the workspace and
+whose predicted final orientation band is at most `max_final_band_deg` wide (when none is,
+from more Dubins starts; then the run records why there is no path).
 """
 
 import dataclasses as dc
@@ -18,12 +20,13 @@ from hardware.pose_source import planar_pose
 from planning.pulling.convergence import deviation_grid
 from planning.pulling.discretize import discretize
 from planning.pulling.fourier import fit_fourier
-from planning.pulling.planner import ContactModel, PlannerSettings, plan_best_pull
+from planning.pulling.planner import ContactModel, PlannerSettings, select_pull
 from planning.pulling.regions import Polygon
 from planning.pulling.sweep import bound_sweep
 from planning.value_checks import (
     COUNT,
     FRACTION,
+    NON_NEGATIVE,
     NON_NEGATIVE_INT,
     POSITIVE,
     at_least,
@@ -61,11 +64,18 @@ class PlannedPull(FingerMotion):
     iterations: int = 300
     # DDP runs per hole, from the shortest Dubins CSC paths (guards against local minima).
     initializations: int = 2
+    # DDP starts per hole at most when no plan from the first ones is executable.
+    fallback_initializations: int = 4
+    # Widest predicted final orientation band of an executable plan, degrees (Proposition
+    # 2.6: the body ends in it; 2 = both bounds within the 1 degree convergence criterion of
+    # section 2.6.1); 0 for no limit.
+    max_final_band_deg: float = 2.0
 
     __checks__ = {"goal": vector(3), "contact_fraction": FRACTION, "grid_step": POSITIVE,
                   "deviations": at_least(3), "fourier_order": NON_NEGATIVE_INT,
                   "workspace": vector(4), "segments": COUNT, "turning_radius": POSITIVE,
-                  "iterations": NON_NEGATIVE_INT, "initializations": COUNT}
+                  "iterations": NON_NEGATIVE_INT, "initializations": COUNT,
+                  "fallback_initializations": COUNT, "max_final_band_deg": NON_NEGATIVE}
 
 
 def check_planned_pull(task: PlannedPull) -> None:
@@ -90,6 +100,9 @@ def check_planned_pull(task: PlannedPull) -> None:
     for name in ("grid_step", "turning_radius"):
         if not getattr(task, name) > 0:
             raise ValueError(f"task.{name}: expected a positive number, got {getattr(task, name)}")
+    if not task.max_final_band_deg >= 0:
+        raise ValueError(f"task.max_final_band_deg: expected a number >= 0 (0: no limit), "
+                         f"got {task.max_final_band_deg}")
     if task.segments < 1:
         raise ValueError(f"task.segments: expected at least 1, got {task.segments}")
     if task.deviations < 2 * task.fourier_order + 1:
@@ -122,22 +135,30 @@ def planned_path(
     task: PlannedPull, models: list[ContactModel], holes_in_body: list[np.ndarray]
 ) -> PathPlanner:
     """The path planner of a planned pull, over precomputed contact models."""
+    band = math.radians(task.max_final_band_deg) if task.max_final_band_deg > 0 else None
     settings = PlannerSettings(task.segments, task.turning_radius, iterations=task.iterations,
-                               initializations=task.initializations)
+                               initializations=task.initializations,
+                               fallback_initializations=task.fallback_initializations,
+                               max_final_band=band)
     goal = np.array([task.goal[0], task.goal[1], math.radians(task.goal[2])])
 
     def plan(X_WB: RigidTransform) -> PullPath | NoPath:
         start = np.array(planar_pose(X_WB))
-        best = plan_best_pull(models, start, goal, settings, tuple(task.workspace))
+        selection = select_pull(models, start, goal, settings, tuple(task.workspace),
+                                task.holes)
+        best = selection.plan
         if best is None:
-            return NoPath("every plan leaves the workspace")
+            log.warning("no executable plan over %d candidates: %s", len(selection.candidates),
+                        selection.reason)
+            return NoPath(selection.reason)
         model = models[best.contact_index]
         lower, upper = (math.degrees(t - model.cop_angle) for t in best.yaw_bounds)
         turns = 360.0 * round((0.5 * (lower + upper) - task.goal[2]) / 360.0)
         lower, upper = lower - turns, upper - turns  # the same angles, near the goal's
         log.info("planned pull at %s: cost %.2f, %.3f m", task.holes[best.contact_index],
                  best.cost, best.length)
-        notes = {"plan_cost": best.cost, "predicted_yaw_bounds_deg": [lower, upper]}
+        notes = {"plan_cost": best.cost, "predicted_yaw_bounds_deg": [lower, upper],
+                 "predicted_band_deg": upper - lower, "plans_considered": len(selection.candidates)}
         yaw_bounds = best.states[:, [3, 2]] - model.cop_angle
         return PullPath(task.holes[best.contact_index], holes_in_body[best.contact_index],
                         best.waypoints, notes, yaw_bounds)
