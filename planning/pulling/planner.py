@@ -90,9 +90,11 @@ class PullPlan:
 
     @property
     def final_band(self) -> float:
-        """u_N - l_N, the width of the predicted final orientation band (radians)."""
+        """|u_N - l_N|, the width of the predicted final orientation band (radians). The
+        discrete dynamics (2.29-2.30) may cross the bounds on long steps, hence the
+        absolute value."""
         lower, upper = self.yaw_bounds
-        return upper - lower
+        return abs(upper - lower)
 
 
 @dataclass(frozen=True)

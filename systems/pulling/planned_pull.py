@@ -158,7 +158,8 @@ def planned_path(
         log.info("planned pull at %s: cost %.2f, %.3f m", task.holes[best.contact_index],
                  best.cost, best.length)
         notes = {"plan_cost": best.cost, "predicted_yaw_bounds_deg": [lower, upper],
-                 "predicted_band_deg": upper - lower, "plans_considered": len(selection.candidates)}
+                 "predicted_band_deg": math.degrees(best.final_band),
+                 "plans_considered": len(selection.candidates)}
         yaw_bounds = best.states[:, [3, 2]] - model.cop_angle
         return PullPath(task.holes[best.contact_index], holes_in_body[best.contact_index],
                         best.waypoints, notes, yaw_bounds)

@@ -13,7 +13,16 @@ from hypothesis import strategies as st
 
 from planning.pulling.ddp import PullCost, PullDynamics, box_qp, optimize_pull
 from planning.pulling.dubins import csc_paths, discretize, shortest_csc
-from planning.pulling.planner import ContactModel, PlannerSettings, plan_best_pull, plan_pull
+from planning.pulling.planner import (
+    LEAVES_WORKSPACE,
+    WIDE_BAND,
+    ContactModel,
+    PlannerSettings,
+    plan_best_pull,
+    plan_pull,
+    rejection,
+    select_pull,
+)
 
 
 class Tractrix:
@@ -191,3 +200,81 @@ def test_best_pull_picks_the_cheapest_plan_in_the_workspace():
     best = plan_best_pull(models, start, goal, quick)
     assert best.cost == pytest.approx(min(p.cost for p in plans))
     assert plan_best_pull(models, start, goal, quick, workspace=(2.0, 3.0, 2.0, 3.0)) is None
+
+
+# --- Executing only convergent plans (a narrow predicted final band, Proposition 2.6)
+
+class Spread(Tractrix):
+    """A tractrix rate -sin(rho) / r widened by sign * c (1 - cos rho): with sign +1 an upper
+    and -1 a lower bound (alpha >= beta everywhere, both 0 at the stable rho = 0)."""
+
+    def __init__(self, r: float, c: float, sign: int):
+        super().__init__(r)
+        self.c = sign * c
+
+    def __call__(self, rho: float) -> float:
+        return super().__call__(rho) + self.c * (1.0 - math.cos(rho))
+
+    def derivative(self, rho: float) -> float:
+        return super().derivative(rho) + self.c * math.sin(rho)
+
+
+def _uneven(contact) -> ContactModel:
+    return ContactModel(np.array(contact), np.zeros(2), Spread(0.03, 4.0, 1), Spread(0.03, 4.0, -1))
+
+
+WORKSPACE = (0.39, 0.70, -0.076, 0.35)
+# The band [l, u] narrows only on long enough pulls.
+UNEVEN = [_uneven((0.03, 0.02)), _uneven((-0.03, -0.02))]
+in_workspace = st.tuples(st.floats(0.45, 0.64), st.floats(-0.02, 0.29),
+                         st.floats(-math.pi, math.pi))
+
+
+def _replayed_band(model: ContactModel, plan) -> float:
+    """|u_N - l_N| re-integrated with (2.29-2.30) from the controls read off the waypoints
+    (the bounds are 2 pi-periodic in the heading, so atan2's branch does not matter)."""
+    steps = np.diff(plan.waypoints, axis=0)
+    controls = np.column_stack([np.hypot(steps[:, 0], steps[:, 1]),
+                                np.arctan2(steps[:, 1], steps[:, 0])])
+    states = PullDynamics(model.upper, model.lower).rollout(plan.states[0], controls)
+    return abs(float(states[-1, 2] - states[-1, 3]))
+
+
+@settings(max_examples=4, deadline=None)
+@given(in_workspace, in_workspace, st.sampled_from([1.0, 10.0]))
+def test_only_the_cheapest_plan_with_a_narrow_band_is_executed(start, goal, band_deg):
+    quick = PlannerSettings(iterations=25, max_final_band=math.radians(band_deg))
+    selection = select_pull(UNEVEN, np.array(start), np.array(goal), quick, WORKSPACE)
+    allowed = [p for p in selection.candidates
+               if p.in_workspace and p.final_band <= math.radians(band_deg)]
+    if selection.plan is None:
+        assert not allowed and selection.reason.startswith("every plan")
+        return
+    assert rejection(selection.plan, quick) == ""
+    assert selection.plan.cost == min(p.cost for p in allowed)
+    # The band is what the dynamics predict along the executed path.
+    model = UNEVEN[selection.plan.contact_index]
+    assert selection.plan.final_band == pytest.approx(_replayed_band(model, selection.plan),
+                                                      abs=1e-6)
+
+
+def test_no_narrow_plan_tries_every_start_and_says_why():
+    start, goal = np.array([0.5, 0.05, 0.0]), np.array([0.6, 0.2, 0.8])
+    quick = PlannerSettings(iterations=25, max_final_band=1e-9)
+    selection = select_pull(UNEVEN, start, goal, quick, WORKSPACE, ["hole_a", "hole_b"])
+    assert selection.plan is None
+    for i, m in enumerate(UNEVEN):  # every CSC word of the contact's path, shortest first
+        ends = [np.append(m.contact_in_world(p), p[2] + m.cop_angle - math.pi)
+                for p in (start, goal)]
+        words = len(csc_paths(*ends, quick.turning_radius))
+        assert sum(p.contact_index == i for p in selection.candidates) == min(words, 4) > 2
+    assert {rejection(p, quick) for p in selection.candidates} <= {WIDE_BAND, LEAVES_WORKSPACE}
+    narrowest = min((p for p in selection.candidates if p.in_workspace),
+                    key=lambda p: p.final_band)
+    assert WIDE_BAND in selection.reason
+    assert f"{math.degrees(narrowest.final_band):.1f} deg at hole_" in selection.reason
+    # Without a band limit the first two starts suffice and the cheapest plan is kept.
+    loose = PlannerSettings(iterations=25, max_final_band=None)
+    kept = select_pull(UNEVEN, start, goal, loose, WORKSPACE)
+    assert len(kept.candidates) == 2 * len(UNEVEN)
+    assert kept.plan.cost == min(p.cost for p in kept.candidates if p.in_workspace)
