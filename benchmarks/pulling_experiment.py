@@ -1,6 +1,6 @@
 """The robotic pulling experiment of thesis section 2.6.2, in simulation.
 
-    python benchmarks/pulling_experiment.py [--trials N] [--seed S]
+    python benchmarks/pulling_experiment.py [--trials N] [--seed S] [--only K,...]
 
 Each trial pulls the acrylic rectangle from a random start pose to a random goal pose (both
 in the thesis' workspace of pull targets) with the planned pull of
@@ -118,16 +118,34 @@ def print_table(result: dict) -> None:
         print(f"discarded trial {number}: {reason}")
 
 
+def _trial_numbers(text: str) -> list[int]:
+    """'3,42' -> [3, 42] (argparse type of --only)."""
+    try:
+        numbers = [int(k) for k in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected numbers like 3,42, got '{text}'") from None
+    if min(numbers) < 0 or len(set(numbers)) != len(numbers):
+        raise argparse.ArgumentTypeError(f"expected distinct trial numbers >= 0, got '{text}'")
+    return numbers
+
+
 def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trials", type=int, default=80, help="number of trials (thesis: 80)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the start and goal poses")
+    parser.add_argument("--only", type=_trial_numbers, default=None, metavar="K,...",
+                        help="run only these trials of the --trials (e.g. 42 to reproduce "
+                             "one); a later full run reuses them")
     parser.add_argument("--output", type=Path, default=None,
                         help="the summary JSON (default: RESULTS-DIR/pulling_experiment.json)")
     add_sweep_arguments(parser)
     args = parser.parse_args(argv)
     started = time.perf_counter()
-    tasks = [{"trial": k, "seed": args.seed} for k in range(args.trials)]
+    if args.only and max(args.only) >= args.trials:
+        parser.error(f"--only: expected trial numbers below --trials {args.trials}, "
+                     f"got {max(args.only)}")
+    numbers = args.only or range(args.trials)
+    tasks = [{"trial": k, "seed": args.seed} for k in numbers]
     done = run_sweep("pulling_experiment", tasks, trial, args)
     result = summarise(done.results, time.perf_counter() - started + done.skipped_seconds)
     result["interrupted"] = done.interrupted
