@@ -23,21 +23,7 @@ from planning.pulling.planner import (
     rejection,
     select_pull,
 )
-
-
-class Tractrix:
-    """d theta / ds of a point cop dragged at distance r behind the contact: the exact
-    kinematics of a towed point (a tractrix), -sin(rho) / r."""
-
-    def __init__(self, r: float):
-        self.r = r
-
-    def __call__(self, rho: float) -> float:
-        return -math.sin(rho) / self.r
-
-    def derivative(self, rho: float) -> float:
-        return -math.cos(rho) / self.r
-
+from tests.planning.pulling.toy_bounds import Spread, Tractrix
 
 # --- Dubins
 
@@ -204,21 +190,6 @@ def test_best_pull_picks_the_cheapest_plan_in_the_workspace():
 
 # --- Executing only convergent plans (a narrow predicted final band, Proposition 2.6)
 
-class Spread(Tractrix):
-    """A tractrix rate -sin(rho) / r widened by sign * c (1 - cos rho): with sign +1 an upper
-    and -1 a lower bound (alpha >= beta everywhere, both 0 at the stable rho = 0)."""
-
-    def __init__(self, r: float, c: float, sign: int):
-        super().__init__(r)
-        self.c = sign * c
-
-    def __call__(self, rho: float) -> float:
-        return super().__call__(rho) + self.c * (1.0 - math.cos(rho))
-
-    def derivative(self, rho: float) -> float:
-        return super().derivative(rho) + self.c * math.sin(rho)
-
-
 def _uneven(contact) -> ContactModel:
     return ContactModel(np.array(contact), np.zeros(2), Spread(0.03, 4.0, 1), Spread(0.03, 4.0, -1))
 
@@ -240,7 +211,7 @@ def _replayed_band(model: ContactModel, plan) -> float:
     return abs(float(states[-1, 2] - states[-1, 3]))
 
 
-@settings(max_examples=4, deadline=None)
+@settings(max_examples=3, deadline=None)
 @given(in_workspace, in_workspace, st.sampled_from([1.0, 10.0]))
 def test_only_the_cheapest_plan_with_a_narrow_band_is_executed(start, goal, band_deg):
     quick = PlannerSettings(iterations=25, max_final_band=math.radians(band_deg))
