@@ -61,7 +61,7 @@ class PlannerSettings:
     # When no plan from those starts is executable: DDP from the next shortest CSC paths
     # too, up to this many starts per contact (there are at most 4 CSC words).
     fallback_initializations: int = 4
-    # Widest predicted final orientation band u_N - l_N (radians) of an executable plan;
+    # Widest predicted final orientation band |u_N - l_N| (radians) of an executable plan;
     # None: any. By Proposition 2.6 the body ends somewhere in [l_N, u_N]; a plan has
     # converged when both bounds are within 1 degree of the target orientation (the
     # convergence criterion of section 2.6.1), so its band is at most 2 degrees wide.
