@@ -181,7 +181,7 @@ def test_contact_model_pose_round_trip():
 def test_best_pull_picks_the_cheapest_plan_in_the_workspace():
     models = [_model((0.03, 0.02)), _model((-0.03, 0.02)), _model((0.0, -0.02))]
     start, goal = np.array([0.5, 0.05, 0.0]), np.array([0.6, 0.2, 0.8])
-    quick = PlannerSettings(iterations=100)
+    quick = PlannerSettings(iterations=100, fallback_initializations=2)  # no extra starts
     plans = [plan_pull(m, start, goal, quick, i) for i, m in enumerate(models)]
     best = plan_best_pull(models, start, goal, quick)
     assert best.cost == pytest.approx(min(p.cost for p in plans))
