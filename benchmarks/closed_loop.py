@@ -1,7 +1,7 @@
 """Table 3.4 of the thesis: the physical problems Sorting-32 and Word-IcRa executed closed loop
 (section 3.6.4), here in the Drake world of `scenarios/<name>.yaml` instead of on the ABB arm.
 
-    python benchmarks/closed_loop.py [--problems sorting-32 word-icra word-icra-ils] [--trials N]
+    python benchmarks/closed_loop.py [--problems sorting-32 word-icra ...] [--trials N]
 
 Trial k runs the scenario with the problem's trial k (its random start: seed + k) and the
 planner's seed k, for at most the scenario's 30 simulated minutes, without a replay. A trial
@@ -28,9 +28,9 @@ from systems.sweep import add_sweep_arguments, run_sweep
 
 RESULTS = Path(__file__).resolve().parent / "results"
 OUTPUT = RESULTS / "closed-loop.json"
-PROBLEMS = ("sorting-32", "word-icra", "word-icra-ils")
+PROBLEMS = ("sorting-32", "word-icra", "word-icra-ils", "word-icra-receding")
 """Scenarios of scenarios/; word-icra-ils replans with ILS where the thesis used
-epsilon-greedy."""
+epsilon-greedy, word-icra-receding runs the receding-horizon ILS executor."""
 # Thesis Table 3.4 (hardware, epsilon-greedy, 5 trials each): (% objects at goal, successes).
 THESIS = TABLE_3_4
 TRIAL_FIELDS = ("success", "objects_at_goal", "fraction_at_goal", "pushes", "top_contacts",
@@ -81,11 +81,16 @@ def merge(rows: list[dict], output: Path | None = None) -> dict:
     return {"rows": sorted(kept + rows, key=lambda r: order.get(r["problem"], 99))}
 
 
+def thesis_row(name: str) -> str:
+    """The thesis' row of scenario `name` (its ILS variants compare with Word-IcRa's)."""
+    return name.removesuffix("-ils").removesuffix("-receding")
+
+
 def print_table(rows: list[dict]) -> None:
     print(f"{'problem':<12} {'trials':>6} {'at goal':>8} {'successes':>10} "
           f"{'thesis at goal':>15} {'thesis':>7} {'pushes':>7} {'sim s':>7} {'wall s':>7}")
     for r in rows:
-        at_goal, successes = THESIS.get(r["problem"].removesuffix("-ils"), (math.nan, 0))
+        at_goal, successes = THESIS.get(thesis_row(r["problem"]), (math.nan, 0))
         print(f"{r['problem']:<12} {r['trials']:>6} {100 * r['fraction_at_goal']:>7.2f}% "
               f"{r['successes']:>4} / {r['trials']:<3} {at_goal:>14.2f}% {successes:>3} / 5 "
               f"{r['mean_pushes']:>7.0f} {r['mean_simulated_time']:>7.0f} "

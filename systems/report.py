@@ -386,7 +386,7 @@ def section_3_4(results: Path, thesis) -> tuple[str, list[str]]:
     rows = {r["problem"]: r for r in data.get("rows", [])}
     table, below, missing = [], [], []
     for problem in [*thesis.TABLE_3_4, *[p for p in rows if p not in thesis.TABLE_3_4]]:
-        ref = thesis.TABLE_3_4.get(problem.removesuffix("-ils"))
+        ref = thesis.TABLE_3_4.get(problem.removesuffix("-ils").removesuffix("-receding"))
         r = rows.get(problem)
         if r is None:
             missing.append(problem)

@@ -12,9 +12,9 @@ from planning.rearrangement.rollout import PushSimulator
 from planning.rearrangement.search import (
     Plan,
     SearchContext,
+    egreedy_step,
     epsilon_greedy_rollouts,
     iterated_local_search,
-    policy_step,
 )
 from planning.rearrangement.steering import Step
 
@@ -49,10 +49,11 @@ def next_step(instance: Instance, poses: np.ndarray, method: str | None = None,
     """The one action that closed-loop execution runs next from measured `poses` (thesis 3.6.4:
     "executes just one action from a policy, then [...] updates the estimated task state, and
     replans"), with its predicted outcome. "egreedy": one action of pi_epsilon (up to
-    `attempts` samples until one changes the state); "ils": the first action of an ILS plan of
-    `time_limit` seconds. Egreedy skips actions whose push, as steered, is shorter than
-    `min_distance` (a push below the execution's accuracy changes nothing real). None when no
-    action helps (or the state is already at the goal)."""
+    `attempts` samples until one changes the state, a random one after STUCK_SAMPLES
+    no-ops); "ils": the first action of an ILS plan of `time_limit` seconds. Egreedy skips
+    actions whose push, as steered, is shorter than `min_distance` (a push below the
+    execution's accuracy changes nothing real). None when no action helps (or the state is
+    already at the goal)."""
     method = method or instance.params.method
     sim = sim or make_simulator(instance)
     rng = np.random.default_rng(seed)
@@ -67,9 +68,6 @@ def next_step(instance: Instance, poses: np.ndarray, method: str | None = None,
     if evaluation.success:
         return None
     ctx = SearchContext(instance, sim, rng, math.inf)
-    epsilon, scene = 1.0 - instance.params.greedy_probability, ctx.scene
-    for _ in range(attempts):
-        step = policy_step(ctx, poses, evaluation, epsilon, scene)
-        if step is not None and step.action.distance >= min_distance:
-            return step
-    return None
+    epsilon = 1.0 - instance.params.greedy_probability
+    return egreedy_step(ctx, poses, evaluation, epsilon, ctx.scene, min_distance=min_distance,
+                        attempts=attempts)

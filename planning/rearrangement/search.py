@@ -16,7 +16,7 @@ accepts the sequence up to its lowest-cost state, which is the part that lowers 
 import dataclasses as dc
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
@@ -89,20 +89,33 @@ class Plan:
         return self.final.success
 
 
+STUCK_SAMPLES = 20
+"""Greedy samples in a row that change nothing after which pi_epsilon takes a random action.
+Section 3.4.1 draws a random action with probability epsilon per sample, and a greedy sample
+that the steering function stops at once is a no-op that costs the robot nothing, so the
+thesis' policy, sampling until something happens, takes a random action about once per
+1 / epsilon no-op samples: in a local minimum (no greedy action helps) that is every time.
+With Word-IcRa's epsilon = 1 - 0.9999 that takes ~10^4 rollouts per escape, ~4 minutes of
+our Python Box2D, so a local minimum froze the search (10 of 32 blocks at goal after 10 s
+and 11 after 120 s, seed 0). This reaches the same escape after STUCK_SAMPLES no-ops."""
+
+
 def annealing_epsilon(i: int, temperature: float) -> float:
     """Algorithm 3, lines 5-6: rho = rho_0 / i, epsilon = 1 / (1 + exp(1 / rho))."""
     return 1.0 / (1.0 + math.exp(min(i / temperature, 700.0)))
 
 
 def policy_step(ctx: SearchContext, poses: np.ndarray, evaluation: Evaluation, epsilon: float,
-                scene: Scene) -> Step | None:
+                scene: Scene, greedy: bool | None = None) -> Step | None:
     """pi_epsilon(x) (thesis 3.4.1): with probability epsilon a random action of length d_r,
     otherwise a greedy one of at most d_g stopped by the steering function, on an object not at
-    its goal. None when the sampled action does not change the state."""
+    its goal (`greedy` given: that kind). None when the sampled action does not change the
+    state."""
     free = np.flatnonzero(~evaluation.at_goal)
     if len(free) == 0:
         return None
-    greedy = bool(ctx.rng.random() >= epsilon)
+    if greedy is None:
+        greedy = bool(ctx.rng.random() >= epsilon)
     params = ctx.instance.params
     distance = params.greedy_distance if greedy else params.random_distance
     target = int(ctx.rng.choice(free))
@@ -111,6 +124,24 @@ def policy_step(ctx: SearchContext, poses: np.ndarray, evaluation: Evaluation, e
     if action is None:
         return None
     return rollout(ctx.sim, ctx.instance.objective, poses, action, ctx.centre_bounds)
+
+
+def egreedy_step(ctx: SearchContext, poses: np.ndarray, evaluation: Evaluation,
+                 epsilon: float, scene: Scene, patience: int = STUCK_SAMPLES,
+                 min_distance: float = 0.0, attempts: float = math.inf) -> Step | None:
+    """The next executed action of pi_epsilon from `poses`: samples until one changes the
+    state and moves the pusher at least `min_distance`, at most `attempts`
+    samples. After `patience` samples in a row that change nothing, the next action is a
+    random one (STUCK_SAMPLES). None if no sample worked."""
+    failed, tried = 0, 0
+    while tried < attempts and not ctx.out_of_time():
+        tried += 1
+        forced = False if failed >= patience else None
+        step = policy_step(ctx, poses, evaluation, epsilon, scene, forced)
+        if step is not None and step.action.distance >= min_distance:
+            return step
+        failed += 1
+    return None
 
 
 def local_search(ctx: SearchContext, poses: np.ndarray, evaluation: Evaluation
@@ -144,12 +175,17 @@ def _trace_point(ctx: SearchContext, start: float, evaluation: Evaluation
     return (ctx.clock() - start, evaluation.cost, float(np.mean(evaluation.at_goal)))
 
 
-def iterated_local_search(ctx: SearchContext, poses: np.ndarray) -> Plan:
+def iterated_local_search(ctx: SearchContext, poses: np.ndarray,
+                          warm_start: Sequence[Step] = ()) -> Plan:
     """Algorithm 2: repeats local searches from the current state, keeping a search's sequence
-    (up to its best state) only if it lowers the cost-to-goal, until the goal or the deadline."""
+    (up to its best state) only if it lowers the cost-to-goal, until the goal or the deadline.
+    `warm_start`, steps from `poses` (T of Algorithm 2 before the first iteration), is kept
+    and extended."""
     start, first = ctx.clock(), np.asarray(poses)
     initial = evaluation = ctx.instance.objective.evaluate(poses)
-    steps: list[Step] = []
+    steps: list[Step] = list(warm_start)
+    if steps:
+        poses, evaluation = steps[-1].state, steps[-1].evaluation
     trace = [_trace_point(ctx, start, evaluation)]
     while not evaluation.success and not ctx.out_of_time():
         candidate = local_search(ctx, poses, evaluation)
@@ -172,7 +208,7 @@ def epsilon_greedy_rollouts(ctx: SearchContext, poses: np.ndarray) -> Plan:
     steps: list[Step] = []
     trace = [_trace_point(ctx, start, evaluation)]
     while not evaluation.success and not ctx.out_of_time():
-        step = policy_step(ctx, poses, evaluation, epsilon, scene)
+        step = egreedy_step(ctx, poses, evaluation, epsilon, scene)
         if step is None:
             continue
         steps.append(step)

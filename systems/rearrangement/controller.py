@@ -25,8 +25,10 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, LeafSystem, State
 
 from hardware.pose_source import PoseMeasurement, planar_pose
+from planning.rearrangement.actions import Action
 from planning.rearrangement.instance import Instance
 from planning.rearrangement.planner import make_simulator, next_step
+from planning.rearrangement.receding import receding_step
 from systems.errors import ScenarioError
 from systems.rearrangement.scenario import PushExecution
 
@@ -97,6 +99,19 @@ def hold(q: np.ndarray, t: float) -> Motion:
     return Motion(np.array([t]), np.array([q], dtype=float))
 
 
+def planning_bounds(instance: Instance, margin: float) -> np.ndarray:
+    """The in-bounds area the controller plans in: `instance.in_bounds` shrunk by `margin` on
+    each side, but never so far that a goal's centre leaves the area the planner keeps object
+    centres in (half the largest block inside it, `SearchContext.centre_bounds`). Word-IcRa's
+    outer letter cells are 16 mm from the in-bounds edge: a full 10 mm margin would have put
+    3 of its 32 goals where no push may carry a block."""
+    half = float(np.max(instance.sizes)) / 2.0
+    goals = np.concatenate([t.goals[:, :2] for t in instance.objective.terms])
+    low = np.minimum(margin, goals.min(axis=0) - half - instance.in_bounds[0])
+    high = np.minimum(margin, instance.in_bounds[1] - half - goals.max(axis=0))
+    return instance.in_bounds + np.array([np.maximum(low, 0.0), -np.maximum(high, 0.0)])
+
+
 @dc.dataclass(frozen=True)
 class Push:
     """One push in metres: the fence's centre moves from `start` along `direction`."""
@@ -139,6 +154,9 @@ class ControllerState:
     stale_plans: int = 0  # plans made from poses captured before the last push ended
     records: tuple[PushRecord, ...] = ()
     reason: str = ""  # why the run is done
+    # method "receding": the current ILS plan's actions after the push being executed, in
+    # problem units (the next plan's warm start).
+    remainder: tuple[Action, ...] = ()
 
     @property
     def pushes(self) -> int:
@@ -153,8 +171,7 @@ class PushRearrangementController(LeafSystem):
                  block_height: float, fence_height: float, length_unit: float,
                  start_xy: np.ndarray):
         super().__init__()
-        margin = execution.band_margin / length_unit
-        shrunk = instance.in_bounds + np.array([[margin, margin], [-margin, -margin]])
+        shrunk = planning_bounds(instance, execution.band_margin / length_unit)
         if np.any(shrunk[1] <= shrunk[0]):
             raise ScenarioError(f"execution.band_margin {execution.band_margin} leaves no room "
                              "inside the out-of-bounds band")
@@ -237,9 +254,15 @@ class PushRearrangementController(LeafSystem):
               ) -> ControllerState:
         e = self._execution
         wall = time.perf_counter()
-        step = next_step(self._instance, poses, e.method or None, seed=[e.seed, s.planned],
-                         time_limit=e.replan_time_limit, sim=self._sim,
-                         min_distance=e.min_push / self._unit)
+        if e.method == "receding":
+            decision = receding_step(self._instance, poses, s.remainder,
+                                     seed=[e.seed, s.planned], time_limit=e.replan_time_limit,
+                                     sim=self._sim, rule=e.receding_rule)
+            step, s = decision.step, dc.replace(s, remainder=decision.remainder)
+        else:
+            step = next_step(self._instance, poses, e.method or None, seed=[e.seed, s.planned],
+                             time_limit=e.replan_time_limit, sim=self._sim,
+                             min_distance=e.min_push / self._unit)
         seconds = time.perf_counter() - wall
         if step is None:
             failed = s.failed_plans + 1

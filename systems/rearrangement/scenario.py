@@ -59,10 +59,16 @@ class PushExecution:
     """How the controller executes the plan: one push at a time, replanning from measured
     poses (thesis 3.6.4), with the top-contact retry of section 3.6.3."""
 
-    # Planner: "ils" or "egreedy"; empty: the problem's.
+    # Planner: "egreedy", "ils" (the first action of a fresh ILS plan before each push) or
+    # "receding" (the receding-horizon ILS executor of planning/rearrangement/receding.py:
+    # the kept ILS plan, warm-started and extended from the measured poses; its next
+    # action is executed only if it lowers the predicted cost); empty: the problem's.
     method: str = ""
-    # ILS only: seconds of planning before each push (its first action is executed).
+    # ILS and receding: seconds of planning before each push (receding: per attempt).
     replan_time_limit: float = 2.0
+    # receding: when the plan's next action is executed: "next", if the plan predicts a
+    # lower cost right after it than now; "final", if it predicts a lower cost at its end.
+    receding_rule: str = "next"
     # egreedy: pushes the planner steers to less than this distance are not executed (they
     # move a block less than the pose source's noise), m.
     min_push: float = 0.002
@@ -106,7 +112,8 @@ class PushExecution:
     # Period of the controller's state machine, s.
     control_period: float = 0.02
 
-    __checks__ = {"method": one_of("", "ils", "egreedy"), "replan_time_limit": POSITIVE,
+    __checks__ = {"method": one_of("", "ils", "egreedy", "receding"),
+                  "receding_rule": one_of("next", "final"), "replan_time_limit": POSITIVE,
                   "min_push": NON_NEGATIVE, "seed": SEED, "push_speed": POSITIVE,
                   "travel_speed": POSITIVE, "vertical_speed": POSITIVE, "touch_speed": POSITIVE,
                   "yaw_speed": POSITIVE, "clearance": NON_NEGATIVE, "dwell": NON_NEGATIVE,

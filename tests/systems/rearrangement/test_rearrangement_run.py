@@ -22,6 +22,7 @@ from systems.rearrangement.controller import (
     extend,
     heading,
     hold,
+    planning_bounds,
 )
 from systems.rearrangement.diagram import build_rearrangement_diagram
 from systems.rearrangement.problem_files import load_problem
@@ -297,3 +298,22 @@ def test_lost_pose_packets_delay_planning_until_fresh_poses_arrive(tmp_path):
     assert lossy["pose_source"]["dropped"] > 0.9 * lossy["pose_source"]["packets"]
     assert lossy["stale_plans"] >= 1
     assert lossy["success"]
+
+
+def test_planning_bounds_keep_every_word_icra_goal_reachable():
+    instance = make_instance(load_problem("word-icra"))
+    bounds = planning_bounds(instance, 0.01)
+    half = float(np.max(instance.sizes)) / 2
+    goals = np.concatenate([t.goals[:, :2] for t in instance.objective.terms])
+    assert np.all(goals >= bounds[0] + half - 1e-12) and np.all(goals <= bounds[1] - half + 1e-12)
+    # The full margin where there is room (above and below the word), less at its ends.
+    assert bounds[:, 1] == pytest.approx(instance.in_bounds[:, 1] + [0.01, -0.01])
+    shrink = (bounds - instance.in_bounds)[:, 0] * [1, -1]
+    assert np.all((0.0 < shrink) & (shrink < 0.01))
+    assert planning_bounds(instance, 0.0) == pytest.approx(instance.in_bounds)
+
+
+def test_receding_scenario_loads():
+    scenario = load_rearrangement_scenario(SCENARIOS_DIR / "word-icra-receding.yaml")
+    assert scenario.execution.method == "receding"
+    assert Path(scenario.problem).name == "word-icra.yaml"

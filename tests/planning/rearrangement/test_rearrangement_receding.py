@@ -1,0 +1,113 @@
+"""The receding-horizon ILS executor (planning/rearrangement/receding.py) and the
+epsilon-greedy policy's escape from a local minimum (search.egreedy_step)."""
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from planning.rearrangement import search
+from planning.rearrangement.actions import Action, Scene
+from planning.rearrangement.box2d_sim import Box2DPushSim
+from planning.rearrangement.instance import make_instance
+from planning.rearrangement.receding import receding_step, replay, start_is_free
+from systems.rearrangement.problem_files import load_problem
+
+THREE_BLOCKS = """
+name: three-blocks
+workspace: {size: [40, 40], margin: 2}
+objects:
+  - {name: block, count: 3, poses: [[-8, 3, 0.2], [5, -4, 0], [0, 9, 0.1]]}
+goals:
+  - kind: assignment
+    object_class: block
+    goals: [[6, 6, 0], [-6, -6, 0], [0, -12, 0]]
+    weights: [1, 1, 0]
+    tolerance: 0.5
+planner: {time_limit: 20}
+"""
+# One block half a block inside the in-bounds edge, its goal nearer the edge than that: no
+# push may carry a centre there (thesis 3.6.1), so no greedy action changes anything.
+STUCK = """
+name: stuck
+workspace: {size: [40, 40], margin: 2}
+objects:
+  - {name: block, count: 1, poses: [[0, -16, 0]]}
+goals:
+  - {kind: euclidean, object_class: block, goals: [[0, -17.9, 0]], weights: [1, 1, 0],
+     tolerance: 0.1}
+planner: {random_distance: 4}
+"""
+
+
+def instance_of(tmp_path: Path, text: str):
+    path = tmp_path / "problem.yaml"
+    path.write_text(text)
+    return make_instance(load_problem(path))
+
+
+def execute(world: Box2DPushSim, poses: np.ndarray, action: Action) -> np.ndarray:
+    """The "measured" world: a second Box2D simulator runs the action as planned."""
+    world.set_state(poses)
+    return world.push(action.start, action.direction, action.distance).states[-1]
+
+
+def test_receding_executor_only_lowers_the_predicted_cost_and_ends_at_the_goal(tmp_path):
+    instance = instance_of(tmp_path, THREE_BLOCKS)
+    world = Box2DPushSim(instance.sizes, tuple(instance.pusher_size))
+    poses, remainder, executed, warm = instance.initial.copy(), (), 0, 0
+    for k in range(60):
+        measured = instance.objective.cost(poses)
+        decision = receding_step(instance, poses, remainder, seed=[1, k], time_limit=0.3)
+        if decision.step is None:
+            break
+        assert decision.step.evaluation.cost < measured
+        assert decision.predicted_final_cost <= decision.step.evaluation.cost
+        poses = execute(world, poses, decision.step.action)
+        # Box2D is deterministic: the world does what the plan predicted.
+        assert poses == pytest.approx(decision.step.state, abs=1e-9)
+        remainder, executed, warm = decision.remainder, executed + 1, warm + decision.warm_steps
+    assert instance.objective.evaluate(poses).success
+    assert 1 <= executed < 60
+    assert warm > 0  # later pushes came from the kept plan
+
+
+def test_final_rule_executes_the_kept_plan_as_planned(tmp_path):
+    instance = instance_of(tmp_path, THREE_BLOCKS)
+    first = receding_step(instance, instance.initial, seed=2, time_limit=0.5, rule="final")
+    assert first.step is not None and first.remainder
+    assert first.predicted_final_cost < instance.objective.cost(instance.initial)
+    # From the predicted state, the warm start replays the remainder exactly.
+    ctx = search.SearchContext(instance, Box2DPushSim(instance.sizes, (0.5, 3.0)),
+                               np.random.default_rng(0), math.inf)
+    state = first.step.state
+    steps = replay(ctx, state, instance.objective.evaluate(state), first.remainder)
+    assert steps and steps[-1].evaluation.cost <= first.predicted_final_cost + 1e-9
+    with pytest.raises(ValueError, match="rule"):
+        receding_step(instance, instance.initial, rule="always")
+
+
+def test_replay_drops_actions_whose_pre_push_pose_is_taken():
+    scene = Scene(np.array([[4.0, 4.0]]), np.array([0.5, 3.0]), np.array([[-20, -20], [20, 20]]),
+                  "nesw")
+    push = Action(np.array([-2.5, 0.0]), np.array([1.0, 0.0]), 5.0, True, 0)
+    assert start_is_free(scene, np.zeros((1, 3)), push)
+    assert not start_is_free(scene, np.array([[-3.0, 0.0, 0.0]]), push)
+    assert not start_is_free(scene, np.array([[-2.5, 3.0, 0.3]]), push)  # a corner overlaps
+    assert start_is_free(scene, np.array([[-2.5, 3.8, 0.0]]), push)
+
+
+def test_egreedy_escapes_a_local_minimum_with_a_random_action(tmp_path):
+    instance = instance_of(tmp_path, STUCK)
+    ctx = search.SearchContext(instance, Box2DPushSim(instance.sizes, (0.5, 3.0)),
+                               np.random.default_rng(0), math.inf)
+    evaluation = instance.objective.evaluate(instance.initial)
+    greedy_only = [search.policy_step(ctx, instance.initial, evaluation, 0.0, ctx.scene)
+                   for _ in range(20)]
+    assert all(s is None for s in greedy_only)  # a local minimum of the greedy policy
+    step = search.egreedy_step(ctx, instance.initial, evaluation, 0.0, ctx.scene, patience=5,
+                               attempts=50)
+    assert step is not None and not step.action.greedy
+    assert search.egreedy_step(ctx, instance.initial, evaluation, 0.0, ctx.scene,
+                               patience=100, attempts=20) is None
