@@ -20,6 +20,7 @@ import numpy as np
 from planning.rearrangement.actions import Action, Scene, blocking_intervals
 from planning.rearrangement.instance import Instance
 from planning.rearrangement.objective import Evaluation
+from planning.rearrangement.planner import make_simulator
 from planning.rearrangement.rollout import PushSimulator
 from planning.rearrangement.search import SearchContext, best_prefix, iterated_local_search
 from planning.rearrangement.steering import Step, rollout
@@ -83,8 +84,6 @@ def receding_step(instance: Instance, poses: np.ndarray, remainder: tuple[Action
     `attempts` plans, and `rule` (RULES) deciding whether the next action is executed."""
     if rule not in RULES:
         raise ValueError(f"unknown rule '{rule}'; expected one of {RULES}")
-    from planning.rearrangement.planner import make_simulator
-
     sim = sim or make_simulator(instance)
     rng = np.random.default_rng(seed)
     poses = np.asarray(poses, dtype=float)
