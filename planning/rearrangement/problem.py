@@ -138,11 +138,14 @@ class PlannerParams:
     search_length: int = 10
     # Planning time limit in seconds (thesis 3.6.2).
     time_limit: float = 20.0
+    # epsilon-greedy: after this many samples in a row that change nothing, the next action
+    # is a random one (0: never; see STUCK_SAMPLES in planning/rearrangement/search.py).
+    stuck_samples: int = 0
 
     __checks__ = {"method": one_of("ils", "egreedy"), "velocity_set": one_of("com", "nesw", "oct"),
                   "greedy_distance": POSITIVE, "random_distance": POSITIVE,
                   "greedy_probability": FRACTION, "temperature": POSITIVE, "search_length": COUNT,
-                  "time_limit": POSITIVE}
+                  "time_limit": POSITIVE, "stuck_samples": NON_NEGATIVE_INT}
 
 
 @dc.dataclass

@@ -90,14 +90,17 @@ class Plan:
 
 
 STUCK_SAMPLES = 20
-"""Greedy samples in a row that change nothing after which pi_epsilon takes a random action.
+"""Word-IcRa's `stuck_samples` (problem files; 0, the default, keeps the thesis' policy).
+Greedy samples in a row that change nothing after which pi_epsilon takes a random action.
 Section 3.4.1 draws a random action with probability epsilon per sample, and a greedy sample
 that the steering function stops at once is a no-op that costs the robot nothing, so the
 thesis' policy, sampling until something happens, takes a random action about once per
 1 / epsilon no-op samples: in a local minimum (no greedy action helps) that is every time.
 With Word-IcRa's epsilon = 1 - 0.9999 that takes ~10^4 rollouts per escape, ~4 minutes of
 our Python Box2D, so a local minimum froze the search (10 of 32 blocks at goal after 10 s
-and 11 after 120 s, seed 0). This reaches the same escape after STUCK_SAMPLES no-ops."""
+and 11 after 120 s, seed 0). This reaches the same escape after STUCK_SAMPLES no-ops (18
+of 32 after 60 s). On Character it made the failed trials worse (egreedy, 4 trials: 40 %
+and 40 % at goal instead of 80 % and 60 %; the same successes), so it is Word-IcRa's only."""
 
 
 def annealing_epsilon(i: int, temperature: float) -> float:
@@ -127,12 +130,16 @@ def policy_step(ctx: SearchContext, poses: np.ndarray, evaluation: Evaluation, e
 
 
 def egreedy_step(ctx: SearchContext, poses: np.ndarray, evaluation: Evaluation,
-                 epsilon: float, scene: Scene, patience: int = STUCK_SAMPLES,
+                 epsilon: float, scene: Scene, patience: int | None = None,
                  min_distance: float = 0.0, attempts: float = math.inf) -> Step | None:
     """The next executed action of pi_epsilon from `poses`: samples until one changes the
     state and moves the pusher at least `min_distance`, at most `attempts`
-    samples. After `patience` samples in a row that change nothing, the next action is a
-    random one (STUCK_SAMPLES). None if no sample worked."""
+    samples. After `patience` (default the problem's `stuck_samples`; 0: never) samples in
+    a row that change nothing, the next action is a random one (STUCK_SAMPLES). None if no
+    sample worked."""
+    if patience is None:
+        patience = ctx.instance.params.stuck_samples
+    patience = patience or math.inf
     failed, tried = 0, 0
     while tried < attempts and not ctx.out_of_time():
         tried += 1

@@ -27,11 +27,13 @@ def _poses(poses: np.ndarray, indent: str) -> str:
     return "".join(f"\n{indent}- {_pose(p)}" for p in poses)
 
 
-def _planner(method: str, d_g: float, d_r: float, greedy: float, limit: float) -> str:
+def _planner(method: str, d_g: float, d_r: float, greedy: float, limit: float,
+             stuck: int = 0) -> str:
+    stuck_line = f"  stuck_samples: {stuck}\n" if stuck else ""
     return (f"planner:\n  method: {method}\n  velocity_set: nesw\n"
             f"  greedy_distance: {d_g:g}\n  random_distance: {d_r:g}\n"
             f"  greedy_probability: {greedy:g}\n  temperature: 1.7\n  search_length: 10\n"
-            f"  time_limit: {limit:g}\n")
+            f"  time_limit: {limit:g}\n" + stuck_line)
 
 
 def _group(name: str, color: str, count: int, size: float = 4.0) -> str:
@@ -143,7 +145,7 @@ def word_icra() -> str:
             "name: word-icra\ndescription: Arrange 32 blocks into the word IcRa, the physical "
             "problem (thesis 3.6.3).\n" + PHYSICAL_WORKSPACE + "objects:\n" + groups
             + "initial:\n  kind: random\n  seed: 0\n" + PHYSICAL_PUSHER + "goals:\n" + terms
-            + _planner("egreedy", 0.1, 0.025, 0.9999, 1800))
+            + _planner("egreedy", 0.1, 0.025, 0.9999, 1800, stuck=20))
 
 
 def main() -> None:

@@ -96,3 +96,4 @@ planner:
   temperature: 1.7
   search_length: 10
   time_limit: 1800
+  stuck_samples: 20
