@@ -109,8 +109,7 @@ def rotated(forces: np.ndarray, angle: float) -> np.ndarray:
     (the normal force stays at most force_max between the step's solves)."""
     if forces.size == 0 or angle == 0.0:
         return forces
-    c, s = math.cos(angle), math.sin(angle)
-    return forces @ np.array([[c, s], [-s, c]])
+    return forces @ rotation(angle).T
 
 
 def finger_world(size, pose, fingers, body=None) -> tuple[np.ndarray, np.ndarray]:
