@@ -65,6 +65,10 @@ def replay(ctx: SearchContext, poses: np.ndarray, evaluation: Evaluation,
     return steps[:keep] if steps[keep - 1].evaluation.cost < evaluation.cost else []
 
 
+PLANNING_CLOCK = time.thread_time
+"""The clock of the ILS budget: CPU seconds of the planning thread, so that a push gets the
+same search whatever else runs on the machine (a wall-clock budget gave a trial on a shared
+machine 30-50 % of the search it asked for)."""
 HORIZON = 20
 """Actions of the previous plan's remainder that are re-simulated and kept (the rest is
 dropped and re-planned): replaying a whole Word-IcRa plan (~700 actions) before every push
@@ -80,7 +84,7 @@ def receding_step(instance: Instance, poses: np.ndarray, remainder: tuple[Action
                   horizon: int = HORIZON) -> RecedingDecision:
     """The next action of the receding-horizon ILS executor from measured `poses` (module
     docstring), with `remainder` the previous plan's unexecuted actions (the first `horizon`
-    of them re-simulated as the warm start), `time_limit` seconds of ILS per attempt, at most
+    of them re-simulated as the warm start), `time_limit` CPU seconds of ILS per attempt, at most
     `attempts` plans, and `rule` (RULES) deciding whether the next action is executed."""
     if rule not in RULES:
         raise ValueError(f"unknown rule '{rule}'; expected one of {RULES}")
@@ -94,7 +98,8 @@ def receding_step(instance: Instance, poses: np.ndarray, remainder: tuple[Action
                   tuple(remainder[:horizon]))
     for attempt in range(attempts):
         kept = warm if attempt == 0 else []
-        ctx = SearchContext(instance, sim, rng, time.perf_counter() + time_limit)
+        ctx = SearchContext(instance, sim, rng, PLANNING_CLOCK() + time_limit,
+                            clock=PLANNING_CLOCK)
         steps = iterated_local_search(ctx, poses, kept).steps
         if steps and steps[0 if rule == "next" else -1].evaluation.cost < evaluation.cost:
             rest = tuple(s.action for s in steps[1:])

@@ -64,7 +64,8 @@ class PushExecution:
     # the kept ILS plan, warm-started and extended from the measured poses; its next
     # action is executed only if it lowers the predicted cost); empty: the problem's.
     method: str = ""
-    # ILS and receding: seconds of planning before each push (receding: per attempt).
+    # ILS and receding: seconds of planning before each push (ILS: wall-clock; receding:
+    # CPU seconds of the planning thread, per attempt).
     replan_time_limit: float = 2.0
     # receding: when the plan's next action is executed: "next", if the plan predicts a
     # lower cost right after it than now; "final", if it predicts a lower cost at its end.

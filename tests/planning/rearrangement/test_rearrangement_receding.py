@@ -111,3 +111,21 @@ def test_egreedy_escapes_a_local_minimum_with_a_random_action(tmp_path):
     assert step is not None and not step.action.greedy
     assert search.egreedy_step(ctx, instance.initial, evaluation, 0.0, ctx.scene,
                                patience=100, attempts=20) is None
+
+
+def test_the_planning_budget_is_measured_on_the_planning_clock(tmp_path, monkeypatch):
+    """The ILS budget is CPU time of the planning thread (receding.PLANNING_CLOCK), not wall
+    time: with a clock that advances one second per reading, a budget of 2.5 s ends each
+    attempt after a few readings even though almost no wall time has passed."""
+    from planning.rearrangement import receding
+
+    readings = []
+
+    def clock() -> float:
+        readings.append(None)
+        return float(len(readings))
+
+    monkeypatch.setattr(receding, "PLANNING_CLOCK", clock)
+    instance = instance_of(tmp_path, THREE_BLOCKS)
+    receding_step(instance, instance.initial, seed=0, time_limit=2.5, attempts=2)
+    assert 0 < len(readings) <= 2 * (1 + 4)  # per attempt: the deadline, then <= 4 checks
