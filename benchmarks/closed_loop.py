@@ -2,6 +2,7 @@
 (section 3.6.4), here in the Drake world of `scenarios/<name>.yaml` instead of on the ABB arm.
 
     python benchmarks/closed_loop.py [--problems sorting-32 word-icra ...] [--trials N]
+                                     [--first-trial K]
 
 Trial k runs the scenario with the problem's trial k (its random start: seed + k) and the
 planner's seed k, for at most the scenario's 30 simulated minutes, without a replay. A trial
@@ -101,10 +102,14 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--problems", nargs="+", default=list(PROBLEMS), choices=PROBLEMS)
     parser.add_argument("--trials", type=int, default=1, help="trials per problem (thesis: 5)")
+    parser.add_argument("--first-trial", type=int, default=0,
+                        help="index of the first trial (run trials k..k+N-1, e.g. on two "
+                             "machines; the summary covers the trials of this run's results)")
     add_sweep_arguments(parser, results_dir=RESULTS)
     args = parser.parse_args()
     logging.basicConfig(level=logging.WARNING)
-    tasks = [{"problem": name, "trial": k} for name in args.problems for k in range(args.trials)]
+    indices = range(args.first_trial, args.first_trial + args.trials)
+    tasks = [{"problem": name, "trial": k} for name in args.problems for k in indices]
     done = run_sweep("closed_loop", tasks, trial, args, label=lambda task: task["problem"])
     rows = []
     for name in args.problems:
