@@ -17,6 +17,7 @@ from planning.contact_modes.partial import partial_modes
 from planning.contact_modes.rows import ContactRows
 from planning.contact_modes.ss_modes import ss_modes
 from planning.geometry.cone import cone_faces
+from planning.geometry.jit_cone import OK, cs_faces
 from planning.geometry.linalg import DEFAULT_TOL, row_space
 from planning.geometry.matroid import matroid_components
 from planning.geometry.signs import lexsort_rows
@@ -53,9 +54,19 @@ def _unlift(samples: np.ndarray, lifted: bool) -> np.ndarray:
     return samples[:, :-1] / samples[:, -1:]
 
 
-def enumerate_cs_modes(rows: ContactRows, tol: float = DEFAULT_TOL) -> CsModes:
-    """Contacting/separating modes by the convex-hull method (Algorithm 4)."""
+def enumerate_cs_modes(rows: ContactRows, tol: float = DEFAULT_TOL,
+                       compiled: bool = True) -> CsModes:
+    """Contacting/separating modes by the convex-hull method (Algorithm 4).
+
+    ``compiled``: try the one-call compiled fast path (`jit_cone.cs_faces`) first; the numpy
+    pipeline runs when it does not apply (and always with ``compiled=False``, the reference).
+    """
     normal, _, lifted = lift(rows)
+    if compiled:
+        status, sep, samples, dims = cs_faces(np.ascontiguousarray(normal), rows.n_contacts,
+                                              lifted, tol)
+        if status == OK:
+            return CsModes(sep, samples, dims)
     faces = cone_faces(normal, tol, covers=False)
     sep, samples, dims = ~faces.tight, faces.samples, faces.dims
     if lifted:
