@@ -1,0 +1,308 @@
+"""Compiled (numba) partial hyperplane arrangement: `arrangement.build_arrangement` in one call.
+
+The same algorithm as `arrangement` (Edelsbrunner's incremental arrangement restricted by the
+one-sided rows, section 4.6.2), step for step and face for face in the same order, with the
+ray incidence of each face held as bits (int64 words, 64 rays a word, as many words as the
+rays need) instead of a float 0/1 matrix. Faces and rays come out in the order of the numpy
+version, so results agree with it face by face (`tests` compare them).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from planning.geometry.jit_linalg import inverse
+
+
+@njit(cache=True)
+def words(r: int) -> int:
+    """int64 words holding ``r`` ray bits."""
+    return (r + 63) >> 6
+
+
+@njit(cache=True)
+def side_bits(v: np.ndarray, tol: float, w: int) -> tuple[np.ndarray, np.ndarray]:
+    """Bits of the rays with v > tol and with v < -tol (``w`` words)."""
+    pos = np.zeros(w, dtype=np.int64)
+    neg = np.zeros(w, dtype=np.int64)
+    for r in range(v.size):
+        if v[r] > tol:
+            pos[r >> 6] |= np.int64(1) << (r & 63)
+        elif v[r] < -tol:
+            neg[r >> 6] |= np.int64(1) << (r & 63)
+    return pos, neg
+
+
+@njit(cache=True)
+def meets(row: np.ndarray, bits: np.ndarray) -> bool:
+    """Whether the face (its incidence words ``row``) holds a ray of ``bits``."""
+    for w in range(bits.size):
+        if row[w] & bits[w]:
+            return True
+    return False
+
+
+@njit(cache=True)
+def _shares_two(a: np.ndarray, b: np.ndarray) -> bool:
+    """At least two rays in common (a face holding both rays of a 2-face)."""
+    count = 0
+    for w in range(b.size):
+        x = a[w] & b[w]
+        while x:
+            x &= x - 1
+            count += 1
+            if count >= 2:
+                return True
+    return False
+
+
+@njit(cache=True)
+def initial(basis_rows: np.ndarray,
+            one_sided: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(rays, incidence, dims) of the orthant arrangement of D independent rows (step 3 of
+    Algorithm 6, `arrangement.initial_arrangement`): faces in lexicographic sign order over
+    {0, +} (one-sided) or {-, 0, +}; rays +B^{-1} e_j for every j, then -B^{-1} e_j."""
+    d = basis_rows.shape[0]
+    inv = inverse(basis_rows)
+    two = np.nonzero(~one_sided)[0]
+    where_two = np.full(d, -1)
+    where_two[two] = np.arange(two.size)
+    n_rays = d + two.size
+    rays = np.empty((n_rays, d))
+    for j in range(d):
+        col = inv[:, j] / np.sqrt(np.sum(inv[:, j] * inv[:, j]))
+        rays[j] = col
+        if where_two[j] >= 0:
+            rays[d + where_two[j]] = -col
+    count = 1
+    for j in range(d):
+        count *= 2 if one_sided[j] else 3
+    inc = np.zeros((count, words(n_rays)), dtype=np.int64)
+    dims = np.zeros(count, dtype=np.int64)
+    for c in range(count):
+        rem = c
+        for j in range(d - 1, -1, -1):  # the last coordinate runs fastest
+            levels = 2 if one_sided[j] else 3
+            sign = rem % levels - (0 if one_sided[j] else 1)
+            rem //= levels
+            r = j if sign > 0 else d + where_two[j]
+            if sign != 0:
+                inc[c, r >> 6] |= np.int64(1) << (r & 63)
+                dims[c] += 1
+    return rays, inc, dims
+
+
+@njit(cache=True)
+def _new_rays(rays: np.ndarray, inc: np.ndarray, two: np.ndarray, v: np.ndarray,
+              tol: float) -> np.ndarray:
+    """One ray on h per split 2-face ``two``: the sum of its rays r / max(|h r|, tol),
+    normalised (`arrangement._new_rays`)."""
+    out = np.zeros((two.size, rays.shape[1]))
+    for q in range(two.size):
+        for r in range(rays.shape[0]):
+            if (inc[two[q], r >> 6] >> (r & 63)) & 1:
+                out[q] += rays[r] / max(abs(v[r]), tol)
+        out[q] /= np.sqrt(np.sum(out[q] * out[q]))
+    return out
+
+
+@njit(cache=True)
+def _with_new_bits(inc: np.ndarray, faces: np.ndarray, two: np.ndarray, first: int,
+                   w_out: int) -> np.ndarray:
+    """Rows of ``faces`` widened to ``w_out`` words, with bit first + q set when the face
+    holds split 2-face two[q] (hence its new ray)."""
+    out = np.zeros((faces.size, w_out), dtype=np.int64)
+    for i in range(faces.size):
+        g = faces[i]
+        out[i, : inc.shape[1]] = inc[g]
+        for q in range(two.size):
+            if _shares_two(inc[g], inc[two[q]]):
+                r = first + q
+                out[i, r >> 6] |= np.int64(1) << (r & 63)
+    return out
+
+
+@njit(cache=True)
+def split_faces(rays: np.ndarray, inc: np.ndarray, dims: np.ndarray, sidx: np.ndarray,
+                pos: np.ndarray, neg: np.ndarray, v: np.ndarray,
+                tol: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Two-sided cut (`arrangement._split_faces`): each split face becomes its + part (in
+    place), its - part and its 0 part (appended); every face gains the new rays it holds."""
+    f, r, s = inc.shape[0], rays.shape[0], sidx.size
+    two = sidx[dims[sidx] == 2]
+    w_out = words(r + two.size)
+    out = np.zeros((f + 2 * s, w_out), dtype=np.int64)
+    out[:f] = _with_new_bits(inc, np.arange(f), two, r, w_out)
+    for i in range(s):
+        g = sidx[i]
+        for w in range(w_out):
+            row = out[g, w]
+            pw = pos[w] if w < pos.size else 0
+            nw = neg[w] if w < neg.size else 0
+            out[f + i, w] = row & ~pw
+            out[f + s + i, w] = row & ~(pw | nw)
+            out[g, w] = row & ~nw
+    new_dims = np.concatenate((dims, dims[sidx], dims[sidx] - 1))
+    if two.size == 0:
+        return rays, out, new_dims
+    return np.concatenate((rays, _new_rays(rays, inc, two, v, tol))), out, new_dims
+
+
+@njit(cache=True)
+def _compact(rows: np.ndarray, live: np.ndarray, n_bits: int, w_out: int) -> np.ndarray:
+    """Incidence rows (``n_bits`` ray bits: the old rays, then the new ones) with the bits of
+    the dead old rays removed and the others renumbered in order."""
+    n_old = live.size
+    new_index = np.cumsum(live) - 1
+    dead = n_old - (new_index[-1] + 1 if n_old else 0)
+    out = np.zeros((rows.shape[0], w_out), dtype=np.int64)
+    for i in range(rows.shape[0]):
+        for b in range(n_bits):
+            if (rows[i, b >> 6] >> (b & 63)) & 1:
+                t = b - dead if b >= n_old else (new_index[b] if live[b] else -1)
+                if t >= 0:
+                    out[i, t >> 6] |= np.int64(1) << (t & 63)
+    return out
+
+
+@njit(cache=True)
+def split_one_sided(rays: np.ndarray, inc: np.ndarray, dims: np.ndarray, sidx: np.ndarray,
+                    keep: np.ndarray, pos: np.ndarray, neg: np.ndarray, v: np.ndarray,
+                    tol: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One-sided cut (`arrangement._split_one_sided`): negative rays and faces go; each split
+    face keeps its + part and gains its 0 part (appended)."""
+    r = rays.shape[0]
+    two = sidx[dims[sidx] == 2]
+    live = np.ones(r, dtype=np.bool_)
+    for j in range(r):
+        live[j] = ((neg[j >> 6] >> (j & 63)) & 1) == 0
+    n_live = np.count_nonzero(live)
+    w_wide = words(r + two.size)
+    w_out = words(n_live + two.size)
+    n_bits = r + two.size
+    kept = _compact(_with_new_bits(inc, keep, two, r, w_wide), live, n_bits, w_out)
+    zero = _with_new_bits(inc, sidx, two, r, w_wide)
+    for i in range(sidx.size):
+        for w in range(pos.size):
+            zero[i, w] &= ~pos[w]
+    out = np.concatenate((kept, _compact(zero, live, n_bits, w_out)))
+    new_dims = np.concatenate((dims[keep], dims[sidx] - 1))
+    new_rays = rays[live]
+    if two.size:
+        new_rays = np.concatenate((new_rays, _new_rays(rays, inc, two, v, tol)))
+    return new_rays, out, new_dims
+
+
+@njit(cache=True)
+def _face_sides(rays: np.ndarray, inc: np.ndarray, h: np.ndarray, tol: float):
+    """v = rays h, its side bits, and per face whether it holds a + ray and a - ray."""
+    v = rays @ h
+    pos, neg = side_bits(v, tol, inc.shape[1])
+    f = inc.shape[0]
+    has_pos = np.zeros(f, dtype=np.bool_)
+    has_neg = np.zeros(f, dtype=np.bool_)
+    for g in range(f):
+        has_pos[g] = meets(inc[g], pos)
+        has_neg[g] = meets(inc[g], neg)
+    return v, pos, neg, has_pos, has_neg
+
+
+@njit(cache=True)
+def cut_one_sided(rays: np.ndarray, inc: np.ndarray, dims: np.ndarray, h: np.ndarray,
+                  tol: float, region: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """`arrangement._cut` of a one-sided row h x >= 0, splitting only faces of ``region``."""
+    v, pos, neg, has_pos, has_neg = _face_sides(rays, inc, h, tol)
+    split = has_pos & has_neg & region
+    sidx = np.nonzero(split)[0]
+    keep = np.nonzero(~has_neg | split)[0]
+    return split_one_sided(rays, inc, dims, sidx, keep, pos, neg, v, tol)
+
+
+@njit(cache=True)
+def _scope_region(rays: np.ndarray, inc: np.ndarray, row: np.ndarray, tol: float) -> np.ndarray:
+    """Faces where no ray is positive on ``row`` (where a one-sided scope row is zero)."""
+    pos, _ = side_bits(rays @ row, tol, inc.shape[1])
+    region = np.empty(inc.shape[0], dtype=np.bool_)
+    for g in range(inc.shape[0]):
+        region[g] = not meets(inc[g], pos)
+    return region
+
+
+@njit(cache=True)
+def two_sided_cuts(rays: np.ndarray, inc: np.ndarray, dims: np.ndarray, rows: np.ndarray,
+                   todo: np.ndarray, scope: np.ndarray,
+                   tol: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """`arrangement._two_sided_cuts`: insert the rows ``todo`` in order, each in its scope;
+    which rows cross a face is checked for all at once and a row crossing none is dropped."""
+    while todo.size:
+        t, f = todo.size, inc.shape[0]
+        crossed = np.zeros((t, f), dtype=np.bool_)
+        hit = np.zeros(t, dtype=np.bool_)
+        for p in range(t):
+            i = todo[p]
+            _, _, _, has_pos, has_neg = _face_sides(rays, inc, rows[i], tol)
+            crossed[p] = has_pos & has_neg
+            if scope[i] >= 0:
+                crossed[p] &= _scope_region(rays, inc, rows[scope[i]], tol)
+            hit[p] = crossed[p].any()
+        if not hit.any():
+            break
+        k = np.argmax(hit)
+        v = rays @ rows[todo[k]]
+        pos, neg = side_bits(v, tol, inc.shape[1])
+        rays, inc, dims = split_faces(rays, inc, dims, np.nonzero(crossed[k])[0], pos, neg,
+                                      v, tol)
+        later = np.nonzero(hit[k + 1 :])[0] + (k + 1)
+        todo = todo[later]
+    return rays, inc, dims
+
+
+@njit(cache=True)
+def ray_signs(rays: np.ndarray, inc: np.ndarray, rows: np.ndarray, tol: float) -> np.ndarray:
+    """Signs (f, m) of ``rows`` on the faces (`arrangement.ray_signs`): + when some ray of the
+    face is positive, - when some is negative, 0 when both or none."""
+    f, m = inc.shape[0], rows.shape[0]
+    signs = np.zeros((f, m), dtype=np.int8)
+    for i in range(m):
+        pos, neg = side_bits(rays @ rows[i], tol, inc.shape[1])
+        for g in range(f):
+            signs[g, i] = np.int8(meets(inc[g], pos)) - np.int8(meets(inc[g], neg))
+    return signs
+
+
+@njit(cache=True)
+def build_arrangement(rows: np.ndarray, one_sided: np.ndarray, tol: float, scope: np.ndarray,
+                      basis: np.ndarray):
+    """(rays, incidence words, dims, signs) of the partial arrangement of ``rows`` (full column
+    rank D) from the D independent rows ``basis`` (one-sided first), as
+    `arrangement.build_arrangement`: one-sided rows cut first (each within its scope), then
+    the two-sided rows; signs are read off the final rays, zero outside each row's scope."""
+    m, d = rows.shape
+    if basis.size != d:
+        raise ValueError("rows of an arrangement must have full column rank")
+    rays, inc, dims = initial(rows[basis], one_sided[basis])
+    in_basis = np.zeros(m, dtype=np.bool_)
+    in_basis[basis] = True
+    rest = np.nonzero(~in_basis)[0]
+    for i in rest[one_sided[rest]]:
+        if scope[i] >= 0:
+            region = _scope_region(rays, inc, rows[scope[i]], tol)
+        else:
+            region = np.ones(inc.shape[0], dtype=np.bool_)
+        rays, inc, dims = cut_one_sided(rays, inc, dims, rows[i], tol, region)
+    rays, inc, dims = two_sided_cuts(rays, inc, dims, rows, rest[~one_sided[rest]], scope, tol)
+    signs = ray_signs(rays, inc, rows, tol)
+    raw = signs.copy()
+    for i in range(m):
+        if scope[i] >= 0 and not in_basis[i]:
+            for g in range(signs.shape[0]):
+                if raw[g, scope[i]] != 0:
+                    signs[g, i] = 0
+    return rays, inc, dims, signs
+
+
+def incidence_matrix(inc: np.ndarray, n_rays: int) -> np.ndarray:
+    """The float 0/1 incidence (f, r) of `arrangement.Arrangement` from incidence words."""
+    bits = (inc[:, np.arange(n_rays) >> 6] >> (np.arange(n_rays) & 63)) & 1
+    return bits.astype(np.float64)
