@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planning.contact_modes import jit_partial
 from planning.contact_modes.lattice import ModeLattice
 from planning.contact_modes.partial import partial_modes
 from planning.contact_modes.rows import ContactRows
@@ -128,19 +129,25 @@ def _combine(parts, groups, normal, tangent):
 
 
 def enumerate_modes(
-    rows: ContactRows, method: str = "partial", tol: float = DEFAULT_TOL
+    rows: ContactRows, method: str = "partial", tol: float = DEFAULT_TOL, compiled: bool = True
 ) -> ModeLattice:
     """All contact modes (cs-mode plus tangent signs of contacting contacts) of a scene.
 
     ``method='partial'``: one partial hyperplane arrangement for all cs-modes (section 4.6.2,
     tangent rows cut only where their contact touches); ``'partial-cs'``: Algorithm 6 once per
     cs-mode (cs-modes from Algorithm 4); ``'zonotope'``: Algorithm 5 once per cs-mode.
+    ``compiled`` (method 'partial'): one compiled call (`jit_partial.partial_modes`) instead of
+    the numpy pipeline of `partial.partial_modes` (the reference, same modes in the same order).
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
     normal, tangent, lifted = lift(rows)
     n = rows.n_contacts
     d = tangent.shape[2]
+    if method == "partial" and compiled and n:
+        sep, tan, samples, dims = jit_partial.partial_modes(
+            np.ascontiguousarray(normal), np.ascontiguousarray(tangent), lifted, n, tol)
+        return ModeLattice(sep, tan, samples, dims)
     if method == "partial":
         modes, rank_all = partial_modes(normal, tangent, lifted, tol)
         dims = modes.dims + d - rank_all - (1 if lifted else 0)

@@ -80,16 +80,20 @@ def initial(basis_rows: np.ndarray,
         count *= 2 if one_sided[j] else 3
     inc = np.zeros((count, words(n_rays)), dtype=np.int64)
     dims = np.zeros(count, dtype=np.int64)
+    low = np.where(one_sided, 0, -1)
+    sign = low.copy()  # an odometer over the sign rows, the last coordinate fastest
     for c in range(count):
-        rem = c
-        for j in range(d - 1, -1, -1):  # the last coordinate runs fastest
-            levels = 2 if one_sided[j] else 3
-            sign = rem % levels - (0 if one_sided[j] else 1)
-            rem //= levels
-            r = j if sign > 0 else d + where_two[j]
-            if sign != 0:
+        for j in range(d):
+            if sign[j] != 0:
+                r = j if sign[j] > 0 else d + where_two[j]
                 inc[c, r >> 6] |= np.int64(1) << (r & 63)
                 dims[c] += 1
+        j = d - 1
+        while j >= 0 and sign[j] == 1:
+            sign[j] = low[j]
+            j -= 1
+        if j >= 0:
+            sign[j] += 1
     return rays, inc, dims
 
 
@@ -264,8 +268,9 @@ def ray_signs(rays: np.ndarray, inc: np.ndarray, rows: np.ndarray, tol: float) -
     face is positive, - when some is negative, 0 when both or none."""
     f, m = inc.shape[0], rows.shape[0]
     signs = np.zeros((f, m), dtype=np.int8)
+    values = rows @ rays.T
     for i in range(m):
-        pos, neg = side_bits(rays @ rows[i], tol, inc.shape[1])
+        pos, neg = side_bits(values[i], tol, inc.shape[1])
         for g in range(f):
             signs[g, i] = np.int8(meets(inc[g], pos)) - np.int8(meets(inc[g], neg))
     return signs
