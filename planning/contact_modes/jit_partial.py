@@ -14,7 +14,7 @@ import numpy as np
 from numba import njit
 
 from planning.geometry.jit_arrangement import build_arrangement
-from planning.geometry.jit_linalg import normalize_rows, pivoted_qr
+from planning.geometry.jit_linalg import normalize_rows, pivoted_qr, solve
 
 _DIGITS = 39
 """Ternary digits per int64 sort key (3^39 < 2^63)."""
@@ -38,7 +38,7 @@ def row_span(rows: np.ndarray, preferred: np.ndarray, tol: float):
     support = np.zeros((r, m), dtype=np.bool_)
     if r:
         coords = unit @ frame
-        coef = np.linalg.solve(coords[basis].T.copy(), coords.T.copy())
+        coef = solve(coords[basis].T.copy(), coords.T.copy())
         support = np.abs(coef) > 1e3 * tol
     return unit, zero, basis, frame, support
 
@@ -247,15 +247,18 @@ def _join(parts) -> np.ndarray:
 
 
 @njit(cache=True)
-def product_modes(groups, codes, samples, dims, unit: np.ndarray, n: int, k: int):
+def product_modes(groups, codes, samples, dims, unit: np.ndarray, frame: np.ndarray, n: int,
+                  k: int):
     """Cartesian product of the components' modes, in the flat C order of `partial.
     product_modes` and then sorted by code; the sample of a combined mode solves every
-    component's rows at once: x = pinv(A) [A_1 x_1; ...; A_C x_C]."""
+    component's rows at once: x = pinv(A) [A_1 x_1; ...; A_C x_C], with pinv(A) =
+    F ((A F)^T A F)^{-1} (A F)^T for the orthonormal frame F of the row space."""
     if len(codes) == 1:
         return codes[0], samples[0], dims[0]
     d, parts = unit.shape[1], len(codes)
     blocks = [component_rows(g, n, k) for g in groups]
-    pinv = np.linalg.pinv(unit[_join(blocks)])
+    af = unit[_join(blocks)] @ frame
+    pinv = frame @ solve(af.T @ af, af.T.copy())
     lifted = [np.zeros((0, 0)) for _ in range(0)]
     start, total = 0, 1
     for c in range(parts):
@@ -306,7 +309,7 @@ def partial_modes(normal: np.ndarray, tangent: np.ndarray, homog: bool, n_out: i
     labels = components(support, contact_of, n)
     groups, codes, samples, dims = _all_components(unit, zero, basis, frame, labels,
                                                    contact_of, n, k, homog, tol)
-    code, x, dm = product_modes(groups, codes, samples, dims, unit, n, k)
+    code, x, dm = product_modes(groups, codes, samples, dims, unit, frame, n, k)
     dm = dm + (d - basis.size - (1 if homog else 0))
     sep = code[:, :n_out, 0] > 0
     tan = code[:, :n_out, 1:].copy()

@@ -126,7 +126,42 @@ def pivoted_qr(a: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 @njit(cache=True)
+def solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """x with a x = b (a square, b (n, k)) by LU with partial pivoting, as LAPACK's dgesv
+    (`linalg.solve`): the first row of largest |pivot| in each column. Raises LinAlgError when
+    a pivot is exactly 0."""
+    n = a.shape[0]
+    lu = a.copy()
+    x = b.copy()
+    for j in range(n):
+        p = j
+        for i in range(j + 1, n):
+            if abs(lu[i, j]) > abs(lu[p, j]):
+                p = i
+        if lu[p, j] == 0.0:
+            raise np.linalg.LinAlgError("Singular matrix")
+        if p != j:
+            for c in range(n):
+                lu[j, c], lu[p, c] = lu[p, c], lu[j, c]
+            for c in range(x.shape[1]):
+                x[j, c], x[p, c] = x[p, c], x[j, c]
+        for i in range(j + 1, n):
+            f = lu[i, j] / lu[j, j]
+            lu[i, j] = f
+            for c in range(j + 1, n):
+                lu[i, c] -= f * lu[j, c]
+            for c in range(x.shape[1]):
+                x[i, c] -= f * x[j, c]
+    for j in range(n - 1, -1, -1):
+        for c in range(x.shape[1]):
+            s = x[j, c]
+            for t in range(j + 1, n):
+                s -= lu[j, t] * x[t, c]
+            x[j, c] = s / lu[j, j]
+    return x
+
+
+@njit(cache=True)
 def inverse(a: np.ndarray) -> np.ndarray:
-    """The inverse of a square matrix by LU with partial pivoting (dgesv, as `linalg.inverse`);
-    raises LinAlgError when singular."""
-    return np.linalg.solve(a, np.eye(a.shape[0]))
+    """The inverse of a square matrix by `solve` (raises LinAlgError when singular)."""
+    return solve(a, np.eye(a.shape[0]))
