@@ -1,4 +1,4 @@
-"""All contact modes by the partial arrangement (section 4.6.2) in one compiled (numba) call.
+"""All contact modes by the partial arrangement (section 4.6.2) in a few compiled (numba) calls.
 
 The algorithm of `partial` step for step: the row span (two pivoted QRs: normals first), the
 matroid components (shared fundamental circuits, section 4.3.3), one partial arrangement per
@@ -6,6 +6,10 @@ component (`jit_arrangement`), the pieces merged by sign code (the highest-dimen
 each mode), the Cartesian product of the components, and the lattice order of the codes.
 `partial_modes` returns what `enumerate_modes(method="partial")` needs: separating flags,
 tangent signs, samples and dims, already shifted by the lineality and un-lifted.
+
+Kernels are called from Python (span, one per component, product) rather than from one another:
+numba re-optimises the code a kernel links at every level, so a flat call graph compiles
+faster; array slice assignments and numba's sorts are avoided for the same reason.
 """
 
 from __future__ import annotations
@@ -14,7 +18,8 @@ import numpy as np
 from numba import njit
 
 from planning.geometry.jit_arrangement import build_arrangement
-from planning.geometry.jit_linalg import normalize_rows, pivoted_qr, solve
+from planning.geometry.jit_linalg import matmul, matmul_bt, normalize_rows, pivoted_qr, solve
+from planning.geometry.jit_sort import argsort_stable
 
 _DIGITS = 39
 """Ternary digits per int64 sort key (3^39 < 2^63)."""
@@ -30,14 +35,19 @@ def row_span(rows: np.ndarray, preferred: np.ndarray, tol: float):
     idx2 = np.nonzero(~preferred & ~zero)[0]
     piv1, q1 = pivoted_qr(unit[idx1].T.copy(), 1e3 * tol)
     u2 = unit[idx2]
-    rest = u2 - (u2 @ q1) @ q1.T
+    rest = u2 - matmul_bt(matmul(u2, q1), q1)
     piv2, q2 = pivoted_qr(rest.T.copy(), 1e3 * tol)
-    basis = np.concatenate((idx1[piv1], idx2[piv2]))
-    frame = np.concatenate((q1, q2), axis=1)
+    r1, r2, d = piv1.size, piv2.size, rows.shape[1]
+    basis = np.empty(r1 + r2, dtype=np.int64)
+    frame = np.empty((d, r1 + r2))
+    for b in range(r1 + r2):
+        basis[b] = idx1[piv1[b]] if b < r1 else idx2[piv2[b - r1]]
+        for i in range(d):
+            frame[i, b] = q1[i, b] if b < r1 else q2[i, b - r1]
     m, r = rows.shape[0], basis.size
     support = np.zeros((r, m), dtype=np.bool_)
     if r:
-        coords = unit @ frame
+        coords = matmul(unit, frame)
         coef = solve(coords[basis].T.copy(), coords.T.copy())
         support = np.abs(coef) > 1e3 * tol
     return unit, zero, basis, frame, support
@@ -82,8 +92,8 @@ def component_rows(contacts: np.ndarray, n: int, k: int) -> np.ndarray:
     """Row indices of some contacts: their normals, then their tangents contact by contact."""
     nc = contacts.size
     out = np.empty(nc * (k + 1), dtype=np.int64)
-    out[:nc] = contacts
     for c in range(nc):
+        out[c] = contacts[c]
         for j in range(k):
             out[nc + c * k + j] = n + contacts[c] * k + j
     return out
@@ -97,7 +107,8 @@ def _local_rows(zero: np.ndarray, basis: np.ndarray, contacts: np.ndarray, n: in
     idx = component_rows(contacts, n, k)
     nz = idx[~zero[idx]]
     where = np.full(m, -1)
-    where[nz] = np.arange(nz.size)
+    for p in range(nz.size):
+        where[nz[p]] = p
     scope = np.full(nz.size, -1)
     for p in range(nz.size):
         if nz[p] >= n:
@@ -147,9 +158,9 @@ def sort_keys(flat: np.ndarray) -> np.ndarray:
 @njit(cache=True)
 def lex_order(keys: np.ndarray, first: np.ndarray) -> np.ndarray:
     """Stable order by the key rows, ties by ``first`` (ascending), then by position."""
-    order = np.argsort(first, kind="mergesort")
+    order = argsort_stable(first)
     for w in range(keys.shape[1] - 1, -1, -1):
-        order = order[np.argsort(keys[order, w], kind="mergesort")]
+        order = order[argsort_stable(keys[order, w])]
     return order
 
 
@@ -167,7 +178,7 @@ def merge_pieces(code: np.ndarray, dims: np.ndarray) -> np.ndarray:
     if keys.shape[1] == 1 and 3.0 ** code[0].size * slots * max(f, 1) < _PACK_LIMIT:
         # One distinct int64 per piece: code, then higher dimension, then position.
         packed = (keys[:, 0] * slots + (slots - 1 - dims)) * f + np.arange(f)
-        order = np.argsort(packed)
+        order = argsort_stable(packed)
     else:
         order = lex_order(keys, -dims)
     pick = np.ones(order.size, dtype=np.bool_)
@@ -180,139 +191,160 @@ def merge_pieces(code: np.ndarray, dims: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True)
-def component_modes(unit: np.ndarray, zero: np.ndarray, basis: np.ndarray,
-                    contacts: np.ndarray, n: int, k: int, homog: bool, frame: np.ndarray,
-                    tol: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(codes (M, nc, k + 1), samples (M, d), dims (M,)) of one matroid component from one
-    partial arrangement (`partial.component_modes`); ``homog``: the component holds the
-    lifting row (its last contact), whose faces must have t > 0."""
-    d, nc = unit.shape[1], contacts.size
+def _samples(inc: np.ndarray, rays: np.ndarray, pick: np.ndarray,
+             frame: np.ndarray) -> np.ndarray:
+    """The sum of the rays of each picked face, in the ambient coordinates (x = frame z)."""
+    inner = np.zeros((pick.size, rays.shape[1]))
+    for t in range(pick.size):
+        for r in range(rays.shape[0]):
+            if (inc[pick[t], r >> 6] >> (r & 63)) & 1:
+                for s in range(rays.shape[1]):
+                    inner[t, s] += rays[r, s]
+    return matmul_bt(inner, frame)
+
+
+@njit(cache=True)
+def component_modes(unit: np.ndarray, zero: np.ndarray, basis: np.ndarray, frame: np.ndarray,
+                    contact_of: np.ndarray, labels: np.ndarray, label: int, k: int,
+                    homog: bool, tol: float):
+    """(contacts, codes (M, nc, k + 1), samples (M, d), dims (M,)) of the matroid component
+    ``label`` from one partial arrangement (`partial.component_modes`). With several
+    components its frame is an orthonormal basis of its own basis rows; ``homog``: the rows
+    are lifted, and the component holding the lifting row (the last contact) keeps t > 0."""
+    n, d = labels.size, unit.shape[1]
+    contacts = np.nonzero(labels == label)[0]
+    nc = contacts.size
+    if labels.max() > 0:
+        inside = np.zeros(basis.size, dtype=np.bool_)
+        for b in range(basis.size):
+            inside[b] = labels[contact_of[basis[b]]] == label
+        frame = pivoted_qr(unit[basis[inside]].T.copy(), 0.0)[1]
     idx, nz, scope, local_basis = _local_rows(zero, basis, contacts, n, k)
     if local_basis.size == 0:
-        return (np.zeros((1, nc, k + 1), dtype=np.int8), np.zeros((1, d)),
+        return (contacts, np.zeros((1, nc, k + 1), dtype=np.int8), np.zeros((1, d)),
                 np.zeros(1, dtype=np.int64))
-    reduced, _ = normalize_rows(unit[nz] @ frame, tol)
+    reduced, _ = normalize_rows(matmul(unit[nz], frame), tol)
     rays, inc, dims, signs = build_arrangement(reduced, nz < n, tol, scope, local_basis)
     code = _codes(signs, idx, nz, nc, k)
     faces = np.arange(code.shape[0])
-    if homog:
+    if homog and contacts[-1] == n - 1:
         faces = np.nonzero(code[:, nc - 1, 0] > 0)[0]
     pick = faces[merge_pieces(code[faces], dims[faces])]
-    inner = np.zeros((pick.size, rays.shape[0]))
-    for t in range(pick.size):
-        for r in range(rays.shape[0]):
-            inner[t, r] = (inc[pick[t], r >> 6] >> (r & 63)) & 1
-    samples = (inner @ rays) @ frame.T
-    return code[pick], samples, dims[pick]
+    return contacts, code[pick], _samples(inc, rays, pick, frame), dims[pick]
 
 
 @njit(cache=True)
-def _all_components(unit, zero, basis, frame, labels, contact_of, n, k, homog, tol):
-    """Each component's contacts and modes (lists in label order)."""
-    # Typed empty lists (comprehensions over no items fix the element types).
-    groups = [np.zeros(0, dtype=np.int64) for _ in range(0)]
-    codes = [np.zeros((0, 0, 0), dtype=np.int8) for _ in range(0)]
-    samples = [np.zeros((0, 0)) for _ in range(0)]
-    dims = [np.zeros(0, dtype=np.int64) for _ in range(0)]
-    n_groups = labels.max() + 1
-    for c in range(n_groups):
-        g = np.nonzero(labels == c)[0]
-        sub = frame
-        if n_groups > 1:
-            inside = np.zeros(basis.size, dtype=np.bool_)
-            for b in range(basis.size):
-                inside[b] = labels[contact_of[basis[b]]] == c
-            sub = pivoted_qr(unit[basis[inside]].T.copy(), 0.0)[1]
-        code, x, dm = component_modes(unit, zero, basis, g, n, k, homog and g[-1] == n - 1,
-                                      sub, tol)
-        groups.append(g)
-        codes.append(code)
-        samples.append(x)
-        dims.append(dm)
-    return groups, codes, samples, dims
+def span_components(normal: np.ndarray, tangent: np.ndarray, tol: float):
+    """The row span of all rows (normals first) and the matroid component of each contact:
+    (unit rows, zero rows, basis, frame, contact of each row, component labels)."""
+    n, k, d = tangent.shape
+    m = n * (k + 1)
+    rows = np.empty((m, d))
+    contact_of = np.empty(m, dtype=np.int64)
+    for i in range(m):
+        contact_of[i] = i if i < n else (i - n) // k
+        for j in range(d):
+            rows[i, j] = normal[i, j] if i < n else tangent[contact_of[i], (i - n) % k, j]
+    unit, zero, basis, frame, support = row_span(rows, np.arange(m) < n, tol)
+    return unit, zero, basis, frame, contact_of, components(support, contact_of, n)
 
 
 @njit(cache=True)
-def _join(parts) -> np.ndarray:
-    """The int64 arrays of a list, end to end (np.concatenate takes no list here)."""
-    total = 0
-    for p in parts:
-        total += p.size
-    out = np.empty(total, dtype=np.int64)
-    start = 0
-    for p in parts:
-        out[start : start + p.size] = p
-        start += p.size
-    return out
-
-
-@njit(cache=True)
-def product_modes(groups, codes, samples, dims, unit: np.ndarray, frame: np.ndarray, n: int,
-                  k: int):
-    """Cartesian product of the components' modes, in the flat C order of `partial.
-    product_modes` and then sorted by code; the sample of a combined mode solves every
-    component's rows at once: x = pinv(A) [A_1 x_1; ...; A_C x_C], with pinv(A) =
-    F ((A F)^T A F)^{-1} (A F)^T for the orthonormal frame F of the row space."""
-    if len(codes) == 1:
-        return codes[0], samples[0], dims[0]
-    d, parts = unit.shape[1], len(codes)
-    blocks = [component_rows(g, n, k) for g in groups]
-    af = unit[_join(blocks)] @ frame
-    pinv = frame @ solve(af.T @ af, af.T.copy())
-    lifted = [np.zeros((0, 0)) for _ in range(0)]
-    start, total = 0, 1
+def _product_lifts(contacts: np.ndarray, sizes: np.ndarray, counts: np.ndarray,
+                   samples: np.ndarray, unit: np.ndarray, frame: np.ndarray,
+                   k: int) -> np.ndarray:
+    """Each component's samples mapped to their share of the combined sample:
+    x_c A_c^T pinv(A)_c^T, pinv(A) = F ((A F)^T A F)^{-1} (A F)^T for the orthonormal frame F
+    of the row space and A the rows component by component (`partial.product_modes`)."""
+    n, parts = contacts.size, sizes.size
+    blocks = component_rows(contacts, n, k)  # wrong order: rebuilt component by component
+    start, at = 0, 0
     for c in range(parts):
-        size = blocks[c].size
-        lift = unit[blocks[c]].T @ pinv[:, start : start + size].T.copy()
-        lifted.append(samples[c] @ lift)
-        start += size
-        total *= codes[c].shape[0]
+        rc = component_rows(contacts[start : start + sizes[c]], n, k)
+        for i in range(rc.size):
+            blocks[at + i] = rc[i]
+        start, at = start + sizes[c], at + rc.size
+    af = matmul(unit[blocks], frame)
+    pinv = matmul(frame, solve(matmul(af.T.copy(), af), af.T.copy()))
+    lifted = np.empty(samples.shape)
+    start, at, m0 = 0, 0, 0
+    for c in range(parts):
+        size = sizes[c] * (k + 1)
+        lift = matmul_bt(unit[blocks[at : at + size]].T.copy(), pinv[:, at : at + size])
+        part = matmul(samples[m0 : m0 + counts[c]], lift)
+        for i in range(counts[c]):
+            for j in range(lifted.shape[1]):
+                lifted[m0 + i, j] = part[i, j]
+        at, m0 = at + size, m0 + counts[c]
+    return lifted
+
+
+@njit(cache=True)
+def product_modes(contacts: np.ndarray, sizes: np.ndarray, counts: np.ndarray,
+                  codes: np.ndarray, samples: np.ndarray, dims: np.ndarray, unit: np.ndarray,
+                  frame: np.ndarray, k: int):
+    """Cartesian product of the components' modes (given end to end: component c has
+    sizes[c] contacts and counts[c] modes), in the flat C order of `partial.product_modes`,
+    then sorted by code; the samples add up (`_product_lifts`)."""
+    n, d, parts = contacts.size, unit.shape[1], sizes.size
+    lifted = _product_lifts(contacts, sizes, counts, samples, unit, frame, k)
+    total = 1
+    for c in range(parts):
+        total *= counts[c]
     code = np.empty((total, n, k + 1), dtype=np.int8)
     x = np.zeros((total, d))
     dm = np.zeros(total, dtype=np.int64)
-    index = np.empty(parts, dtype=np.int64)
-    for t in range(total):
-        rem = t
-        for c in range(parts - 1, -1, -1):
-            index[c] = rem % codes[c].shape[0]
-            rem //= codes[c].shape[0]
-        width = 0
-        for c in range(parts):
-            nc = groups[c].size
-            code[t, width : width + nc] = codes[c][index[c]]
-            x[t] += lifted[c][index[c]]
-            dm[t] += dims[c][index[c]]
-            width += nc
-    contacts = _join(groups)
+    width, m0, code_start, inner = 0, 0, 0, total
+    for c in range(parts):
+        inner //= counts[c]
+        for t in range(total):
+            i = (t // inner) % counts[c]
+            for a in range(sizes[c]):
+                for b in range(k + 1):
+                    code[t, width + a, b] = codes[code_start + (i * sizes[c] + a) * (k + 1) + b]
+            for j in range(d):
+                x[t, j] += lifted[m0 + i, j]
+            dm[t] += dims[m0 + i]
+        width, m0 = width + sizes[c], m0 + counts[c]
+        code_start += counts[c] * sizes[c] * (k + 1)
     if (contacts == np.arange(n)).all():
         return code, x, dm
-    code = code[:, np.argsort(contacts)].copy()
+    code = code[:, argsort_stable(contacts)].copy()
     order = lex_order(sort_keys(code.reshape(total, -1)), np.zeros(total, dtype=np.int64))
     return code[order], x[order], dm[order]
 
 
 @njit(cache=True)
-def partial_modes(normal: np.ndarray, tangent: np.ndarray, homog: bool, n_out: int,
-                  tol: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(separating (M, n_out), tangent signs (M, n_out, k), samples (M, d'), dims) of all modes
-    of the rows (normals (n, d), tangents (n, k, d), n >= 1), in lattice order, as
-    `enumerate_modes(method="partial")` returns them. ``homog``: the rows are lifted (section
-    4.7; the last contact is the t row): samples are divided by t and dims lose one."""
-    n, k, d = tangent.shape
-    m = n * (k + 1)
-    rows = np.concatenate((normal, tangent.reshape(n * k, d)))
-    contact_of = np.empty(m, dtype=np.int64)
-    contact_of[:n] = np.arange(n)
-    for i in range(n * k):
-        contact_of[n + i] = i // k
-    unit, zero, basis, frame, support = row_span(rows, np.arange(m) < n, tol)
-    labels = components(support, contact_of, n)
-    groups, codes, samples, dims = _all_components(unit, zero, basis, frame, labels,
-                                                   contact_of, n, k, homog, tol)
-    code, x, dm = product_modes(groups, codes, samples, dims, unit, frame, n, k)
-    dm = dm + (d - basis.size - (1 if homog else 0))
+def finish(code: np.ndarray, x: np.ndarray, dims: np.ndarray, n_out: int, shift: int,
+           homog: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(separating, tangent signs, samples, dims) of the first ``n_out`` contacts from codes;
+    dims shifted by ``shift``; with ``homog`` samples divided by the lifting coordinate t."""
     sep = code[:, :n_out, 0] > 0
     tan = code[:, :n_out, 1:].copy()
     if homog:
         x = x[:, :-1] / x[:, -1:]
-    return sep, tan, x, dm
+    return sep, tan, x, dims + shift
+
+
+def partial_modes(normal: np.ndarray, tangent: np.ndarray, homog: bool, n_out: int,
+                  tol: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(separating (M, n_out), tangent signs (M, n_out, k), samples (M, d'), dims) of all modes
+    of the rows (normals (n, d), tangents (n, k, d), n >= 1, C-contiguous), in lattice order,
+    as `enumerate_modes(method="partial")` returns them. ``homog``: the rows are lifted
+    (section 4.7; the last contact is the t row): samples are divided by t, dims lose one."""
+    k, d = tangent.shape[1], tangent.shape[2]
+    unit, zero, basis, frame, contact_of, labels = span_components(normal, tangent, tol)
+    shift = d - basis.size - (1 if homog else 0)
+    n_groups = int(labels.max()) + 1
+    parts = [component_modes(unit, zero, basis, frame, contact_of, labels, c, k, homog, tol)
+             for c in range(n_groups)]
+    if n_groups == 1:
+        return finish(parts[0][1], parts[0][2], parts[0][3], n_out, shift, homog)
+    contacts = np.concatenate([p[0] for p in parts])
+    sizes = np.array([p[0].size for p in parts], dtype=np.int64)
+    counts = np.array([p[1].shape[0] for p in parts], dtype=np.int64)
+    code, x, dm = product_modes(contacts, sizes, counts,
+                                np.concatenate([p[1].ravel() for p in parts]),
+                                np.concatenate([p[2] for p in parts]),
+                                np.concatenate([p[3] for p in parts]), unit, frame, k)
+    return finish(code, x, dm, n_out, shift, homog)

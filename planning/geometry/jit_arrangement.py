@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from planning.geometry.jit_linalg import inverse
+from planning.geometry.jit_linalg import inverse, matmul_bt, matvec
 
 
 @njit(cache=True)
@@ -65,16 +65,19 @@ def initial(basis_rows: np.ndarray,
     {0, +} (one-sided) or {-, 0, +}; rays +B^{-1} e_j for every j, then -B^{-1} e_j."""
     d = basis_rows.shape[0]
     inv = inverse(basis_rows)
-    two = np.nonzero(~one_sided)[0]
     where_two = np.full(d, -1)
-    where_two[two] = np.arange(two.size)
-    n_rays = d + two.size
+    n_rays = d
+    for j in range(d):
+        if not one_sided[j]:
+            where_two[j] = n_rays - d
+            n_rays += 1
     rays = np.empty((n_rays, d))
     for j in range(d):
-        col = inv[:, j] / np.sqrt(np.sum(inv[:, j] * inv[:, j]))
-        rays[j] = col
-        if where_two[j] >= 0:
-            rays[d + where_two[j]] = -col
+        norm = np.sqrt(np.sum(inv[:, j] * inv[:, j]))
+        for s in range(d):
+            rays[j, s] = inv[s, j] / norm
+            if where_two[j] >= 0:
+                rays[d + where_two[j], s] = -inv[s, j] / norm
     count = 1
     for j in range(d):
         count *= 2 if one_sided[j] else 3
@@ -102,12 +105,17 @@ def _new_rays(rays: np.ndarray, inc: np.ndarray, two: np.ndarray, v: np.ndarray,
               tol: float) -> np.ndarray:
     """One ray on h per split 2-face ``two``: the sum of its rays r / max(|h r|, tol),
     normalised (`arrangement._new_rays`)."""
-    out = np.zeros((two.size, rays.shape[1]))
+    d = rays.shape[1]
+    out = np.zeros((two.size, d))
     for q in range(two.size):
         for r in range(rays.shape[0]):
             if (inc[two[q], r >> 6] >> (r & 63)) & 1:
-                out[q] += rays[r] / max(abs(v[r]), tol)
-        out[q] /= np.sqrt(np.sum(out[q] * out[q]))
+                scale = max(abs(v[r]), tol)
+                for s in range(d):
+                    out[q, s] += rays[r, s] / scale
+        norm = np.sqrt(np.sum(out[q] * out[q]))
+        for s in range(d):
+            out[q, s] /= norm
     return out
 
 
@@ -119,11 +127,52 @@ def _with_new_bits(inc: np.ndarray, faces: np.ndarray, two: np.ndarray, first: i
     out = np.zeros((faces.size, w_out), dtype=np.int64)
     for i in range(faces.size):
         g = faces[i]
-        out[i, : inc.shape[1]] = inc[g]
+        for w in range(inc.shape[1]):
+            out[i, w] = inc[g, w]
         for q in range(two.size):
             if _shares_two(inc[g], inc[two[q]]):
                 r = first + q
                 out[i, r >> 6] |= np.int64(1) << (r & 63)
+    return out
+
+
+@njit(cache=True)
+def _stack_dims(dims: np.ndarray, pick: np.ndarray, more: np.ndarray,
+                last: np.ndarray) -> np.ndarray:
+    """[dims[pick], more, last] (a loop: numba's array slice assignment is costly to compile)."""
+    out = np.empty(pick.size + more.size + last.size, dtype=np.int64)
+    for i in range(pick.size):
+        out[i] = dims[pick[i]]
+    for i in range(more.size):
+        out[pick.size + i] = more[i]
+    for i in range(last.size):
+        out[pick.size + more.size + i] = last[i]
+    return out
+
+
+@njit(cache=True)
+def _stack_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The float rows of a, then those of b."""
+    out = np.empty((a.shape[0] + b.shape[0], a.shape[1]))
+    for i in range(a.shape[0]):
+        for j in range(a.shape[1]):
+            out[i, j] = a[i, j]
+    for i in range(b.shape[0]):
+        for j in range(a.shape[1]):
+            out[a.shape[0] + i, j] = b[i, j]
+    return out
+
+
+@njit(cache=True)
+def _stack_words(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The int64 rows of a, then those of b."""
+    out = np.empty((a.shape[0] + b.shape[0], a.shape[1]), dtype=np.int64)
+    for i in range(a.shape[0]):
+        for j in range(a.shape[1]):
+            out[i, j] = a[i, j]
+    for i in range(b.shape[0]):
+        for j in range(a.shape[1]):
+            out[a.shape[0] + i, j] = b[i, j]
     return out
 
 
@@ -136,8 +185,8 @@ def split_faces(rays: np.ndarray, inc: np.ndarray, dims: np.ndarray, sidx: np.nd
     f, r, s = inc.shape[0], rays.shape[0], sidx.size
     two = sidx[dims[sidx] == 2]
     w_out = words(r + two.size)
-    out = np.zeros((f + 2 * s, w_out), dtype=np.int64)
-    out[:f] = _with_new_bits(inc, np.arange(f), two, r, w_out)
+    every = np.arange(f)  # rows: every face, then the - and 0 parts of the split ones
+    out = _with_new_bits(inc, _stack_dims(every, every, sidx, sidx), two, r, w_out)
     for i in range(s):
         g = sidx[i]
         for w in range(w_out):
@@ -147,10 +196,10 @@ def split_faces(rays: np.ndarray, inc: np.ndarray, dims: np.ndarray, sidx: np.nd
             out[f + i, w] = row & ~pw
             out[f + s + i, w] = row & ~(pw | nw)
             out[g, w] = row & ~nw
-    new_dims = np.concatenate((dims, dims[sidx], dims[sidx] - 1))
+    new_dims = _stack_dims(dims, np.arange(f), dims[sidx], dims[sidx] - 1)
     if two.size == 0:
         return rays, out, new_dims
-    return np.concatenate((rays, _new_rays(rays, inc, two, v, tol))), out, new_dims
+    return _stack_rows(rays, _new_rays(rays, inc, two, v, tol)), out, new_dims
 
 
 @njit(cache=True)
@@ -190,18 +239,18 @@ def split_one_sided(rays: np.ndarray, inc: np.ndarray, dims: np.ndarray, sidx: n
     for i in range(sidx.size):
         for w in range(pos.size):
             zero[i, w] &= ~pos[w]
-    out = np.concatenate((kept, _compact(zero, live, n_bits, w_out)))
-    new_dims = np.concatenate((dims[keep], dims[sidx] - 1))
+    out = _stack_words(kept, _compact(zero, live, n_bits, w_out))
+    new_dims = _stack_dims(dims, keep, dims[sidx] - 1, dims[:0])
     new_rays = rays[live]
     if two.size:
-        new_rays = np.concatenate((new_rays, _new_rays(rays, inc, two, v, tol)))
+        new_rays = _stack_rows(new_rays, _new_rays(rays, inc, two, v, tol))
     return new_rays, out, new_dims
 
 
 @njit(cache=True)
 def _face_sides(rays: np.ndarray, inc: np.ndarray, h: np.ndarray, tol: float):
     """v = rays h, its side bits, and per face whether it holds a + ray and a - ray."""
-    v = rays @ h
+    v = matvec(rays, h)
     pos, neg = side_bits(v, tol, inc.shape[1])
     f = inc.shape[0]
     has_pos = np.zeros(f, dtype=np.bool_)
@@ -226,7 +275,7 @@ def cut_one_sided(rays: np.ndarray, inc: np.ndarray, dims: np.ndarray, h: np.nda
 @njit(cache=True)
 def _scope_region(rays: np.ndarray, inc: np.ndarray, row: np.ndarray, tol: float) -> np.ndarray:
     """Faces where no ray is positive on ``row`` (where a one-sided scope row is zero)."""
-    pos, _ = side_bits(rays @ row, tol, inc.shape[1])
+    pos, _ = side_bits(matvec(rays, row), tol, inc.shape[1])
     region = np.empty(inc.shape[0], dtype=np.bool_)
     for g in range(inc.shape[0]):
         region[g] = not meets(inc[g], pos)
@@ -234,31 +283,62 @@ def _scope_region(rays: np.ndarray, inc: np.ndarray, row: np.ndarray, tol: float
 
 
 @njit(cache=True)
+def _row_bits(rays: np.ndarray, rows: np.ndarray, todo: np.ndarray, scope: np.ndarray,
+              tol: float, w: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per row of ``todo``: the bits of the rays on its + side, on its - side, and on the +
+    side of its scope row (none when unscoped)."""
+    t, d = todo.size, rays.shape[1]
+    pos = np.zeros((t, w), dtype=np.int64)
+    neg = np.zeros((t, w), dtype=np.int64)
+    scope_pos = np.zeros((t, w), dtype=np.int64)
+    for p in range(t):
+        i, j = todo[p], scope[todo[p]]
+        for r in range(rays.shape[0]):
+            bit = np.int64(1) << (r & 63)
+            v = 0.0
+            for s in range(d):
+                v += rays[r, s] * rows[i, s]
+            if v > tol:
+                pos[p, r >> 6] |= bit
+            elif v < -tol:
+                neg[p, r >> 6] |= bit
+            if j >= 0:
+                v = 0.0
+                for s in range(d):
+                    v += rays[r, s] * rows[j, s]
+                if v > tol:
+                    scope_pos[p, r >> 6] |= bit
+    return pos, neg, scope_pos
+
+
+@njit(cache=True)
 def two_sided_cuts(rays: np.ndarray, inc: np.ndarray, dims: np.ndarray, rows: np.ndarray,
                    todo: np.ndarray, scope: np.ndarray,
                    tol: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """`arrangement._two_sided_cuts`: insert the rows ``todo`` in order, each in its scope;
-    which rows cross a face is checked for all at once and a row crossing none is dropped."""
+    """`arrangement._two_sided_cuts`: insert the rows ``todo`` in order, each in its scope
+    (faces with no ray on the + side of the scope row); which rows cross a face is checked for
+    all at once, and a row crossing none is dropped."""
     while todo.size:
-        t, f = todo.size, inc.shape[0]
+        t, f, w = todo.size, inc.shape[0], inc.shape[1]
+        pos, neg, scope_pos = _row_bits(rays, rows, todo, scope, tol, w)
         crossed = np.zeros((t, f), dtype=np.bool_)
         hit = np.zeros(t, dtype=np.bool_)
         for p in range(t):
-            i = todo[p]
-            _, _, _, has_pos, has_neg = _face_sides(rays, inc, rows[i], tol)
-            crossed[p] = has_pos & has_neg
-            if scope[i] >= 0:
-                crossed[p] &= _scope_region(rays, inc, rows[scope[i]], tol)
-            hit[p] = crossed[p].any()
+            for g in range(f):
+                has_pos = has_neg = in_scope = False
+                for x in range(w):
+                    has_pos |= (inc[g, x] & pos[p, x]) != 0
+                    has_neg |= (inc[g, x] & neg[p, x]) != 0
+                    in_scope |= (inc[g, x] & scope_pos[p, x]) != 0
+                crossed[p, g] = has_pos and has_neg and not in_scope
+                hit[p] |= crossed[p, g]
         if not hit.any():
             break
         k = np.argmax(hit)
-        v = rays @ rows[todo[k]]
-        pos, neg = side_bits(v, tol, inc.shape[1])
-        rays, inc, dims = split_faces(rays, inc, dims, np.nonzero(crossed[k])[0], pos, neg,
-                                      v, tol)
-        later = np.nonzero(hit[k + 1 :])[0] + (k + 1)
-        todo = todo[later]
+        v = matvec(rays, rows[todo[k]])
+        rays, inc, dims = split_faces(rays, inc, dims, np.nonzero(crossed[k])[0], pos[k],
+                                      neg[k], v, tol)
+        todo = todo[np.nonzero(hit[k + 1 :])[0] + (k + 1)]
     return rays, inc, dims
 
 
@@ -268,7 +348,7 @@ def ray_signs(rays: np.ndarray, inc: np.ndarray, rows: np.ndarray, tol: float) -
     face is positive, - when some is negative, 0 when both or none."""
     f, m = inc.shape[0], rows.shape[0]
     signs = np.zeros((f, m), dtype=np.int8)
-    values = rows @ rays.T
+    values = matmul_bt(rows, rays)
     for i in range(m):
         pos, neg = side_bits(values[i], tol, inc.shape[1])
         for g in range(f):
@@ -288,7 +368,8 @@ def build_arrangement(rows: np.ndarray, one_sided: np.ndarray, tol: float, scope
         raise ValueError("rows of an arrangement must have full column rank")
     rays, inc, dims = initial(rows[basis], one_sided[basis])
     in_basis = np.zeros(m, dtype=np.bool_)
-    in_basis[basis] = True
+    for b in basis:
+        in_basis[b] = True
     rest = np.nonzero(~in_basis)[0]
     for i in rest[one_sided[rest]]:
         if scope[i] >= 0:

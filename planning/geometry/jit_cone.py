@@ -14,7 +14,15 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from planning.geometry.jit_linalg import inverse, normalize_rows, pivoted_qr
+from planning.geometry.jit_linalg import (
+    inverse,
+    matmul,
+    matmul_bt,
+    matvec,
+    normalize_rows,
+    pivoted_qr,
+)
+from planning.geometry.jit_sort import argsort_stable, unique
 
 OK, NEEDS_GENERAL_PATH = 0, 1
 """`cs_faces` status: done, or the cone needs `cone.cone_faces`' general path (zero rows,
@@ -50,8 +58,8 @@ def _insert(rays: np.ndarray, masks: np.ndarray, h: np.ndarray, bit: np.int64,
             tol: float) -> tuple[np.ndarray, np.ndarray]:
     """One double-description step (as `pointed_cone._insert`): rays on h gain ``bit``; each
     adjacent (positive, negative) pair gives a new ray on h; negative rays go."""
-    nr = rays.shape[0]
-    v = rays @ h
+    nr, r = rays.shape
+    v = matvec(rays, h)
     for i in range(nr):
         if -tol <= v[i] <= tol:
             masks[i] |= bit
@@ -69,7 +77,8 @@ def _insert(rays: np.ndarray, masks: np.ndarray, h: np.ndarray, bit: np.int64,
                     if holders == 2:
                         if n_new == pairs.shape[0]:
                             grown = np.empty((max(8, 2 * n_new), 2), dtype=np.int64)
-                            grown[:n_new] = pairs[:n_new]
+                            for t in range(n_new):
+                                grown[t, 0], grown[t, 1] = pairs[t, 0], pairs[t, 1]
                             pairs = grown
                         pairs[n_new, 0], pairs[n_new, 1] = p, q
                         n_new += 1
@@ -78,18 +87,23 @@ def _insert(rays: np.ndarray, masks: np.ndarray, h: np.ndarray, bit: np.int64,
         keep += v[i] >= -tol
     if keep == nr:
         return rays, masks
-    out = np.empty((keep + n_new, rays.shape[1]))
+    out = np.empty((keep + n_new, r))
     out_masks = np.empty(keep + n_new, dtype=np.int64)
     j = 0
     for i in range(nr):
         if v[i] >= -tol:
-            out[j] = rays[i]
+            for s in range(r):
+                out[j, s] = rays[i, s]
             out_masks[j] = masks[i]
             j += 1
     for t in range(n_new):
         p, q = pairs[t, 0], pairs[t, 1]
-        new = v[p] * rays[q] - v[q] * rays[p]
-        out[j + t] = new / np.sqrt(np.sum(new * new))
+        norm = 0.0
+        for s in range(r):
+            out[j + t, s] = v[p] * rays[q, s] - v[q] * rays[p, s]
+            norm += out[j + t, s] ** 2
+        for s in range(r):
+            out[j + t, s] /= np.sqrt(norm)
         out_masks[j + t] = (masks[p] & masks[q]) | bit
     return out, out_masks
 
@@ -118,7 +132,7 @@ def _covers(level: np.ndarray, rays: np.ndarray) -> np.ndarray:
             if maximal:
                 out[count] = ca
                 count += 1
-    return np.unique(out[:count])
+    return unique(out[:count])
 
 
 @njit(cache=True)
@@ -127,19 +141,20 @@ def _double_description(c: np.ndarray, basis: np.ndarray,
     """(tight masks, samples in z, dims, ok) of the pointed cone {z : C z >= 0}, C (n, r) of
     rank r with independent rows ``basis``; ok is False when some row is tight on every ray."""
     n, r = c.shape
-    rays = inverse(c[basis]).T.copy()
+    inv = inverse(c[basis])
+    rays = np.empty((r, r))
     masks = np.zeros(r, dtype=np.int64)
     all_basis = np.int64(0)
     for b in basis:
         all_basis |= np.int64(1) << b
     for j in range(r):
-        rays[j] /= np.sqrt(np.sum(rays[j] * rays[j]))
+        norm = np.sqrt(np.sum(inv[:, j] ** 2))
+        for s in range(r):
+            rays[j, s] = inv[s, j] / norm
         masks[j] = all_basis & ~(np.int64(1) << basis[j])
-    in_basis = np.zeros(n, dtype=np.bool_)
-    in_basis[basis] = True
     for i in range(n):
-        if not in_basis[i]:
-            rays, masks = _insert(rays, masks, c[i].copy(), np.int64(1) << i, tol)
+        if not (all_basis >> i) & 1:
+            rays, masks = _insert(rays, masks, c[i], np.int64(1) << i, tol)
     common = np.int64(-1)
     for m in masks:
         common &= m
@@ -162,7 +177,8 @@ def _double_description(c: np.ndarray, basis: np.ndarray,
             faces[j], dims[j] = face, dim
             for s in range(rays.shape[0]):
                 if masks[s] & face == face:
-                    samples[j] += rays[s]
+                    for t in range(r):
+                        samples[j, t] += rays[s, t]
             j += 1
     return faces, samples, dims, True
 
@@ -183,7 +199,7 @@ def _sorted_modes(masks: np.ndarray, samples: np.ndarray, dims: np.ndarray, n: i
         for i in range(n):
             if (masks[idx[t]] >> i) & 1 == 0:
                 key[t] |= np.int64(1) << (n - 1 - i)
-    order = idx[np.argsort(key, kind="mergesort")]
+    order = idx[argsort_stable(key)]
     d = samples.shape[1] - (1 if lifted else 0)
     sep = np.empty((order.size, n), dtype=np.bool_)
     out = np.empty((order.size, d))
@@ -214,7 +230,7 @@ def cs_faces(a: np.ndarray, n_out: int, lifted: bool,
         return NEEDS_GENERAL_PATH, empty[0], empty[1], empty[2]
     basis, q = pivoted_qr(unit.T.copy(), 1e3 * tol)
     r = basis.size
-    c = unit @ q
+    c = matmul(unit, q)
     if n == r and n <= SIMPLICIAL_MAX:
         masks, z, dims = _simplicial(c)
     elif r > 0:
@@ -223,5 +239,5 @@ def cs_faces(a: np.ndarray, n_out: int, lifted: bool,
             return NEEDS_GENERAL_PATH, empty[0], empty[1], empty[2]
     else:
         return NEEDS_GENERAL_PATH, empty[0], empty[1], empty[2]
-    sep, samples, dims = _sorted_modes(masks, z @ q.T, dims + (d - r), n_out, lifted)
+    sep, samples, dims = _sorted_modes(masks, matmul_bt(z, q), dims + (d - r), n_out, lifted)
     return OK, sep, samples, dims

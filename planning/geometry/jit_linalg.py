@@ -165,3 +165,40 @@ def solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def inverse(a: np.ndarray) -> np.ndarray:
     """The inverse of a square matrix by `solve` (raises LinAlgError when singular)."""
     return solve(a, np.eye(a.shape[0]))
+
+
+@njit(cache=True)
+def matmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a @ b by loops (small matrices: no BLAS call, little code to compile)."""
+    out = np.zeros((a.shape[0], b.shape[1]))
+    for i in range(a.shape[0]):
+        for t in range(a.shape[1]):
+            x = a[i, t]
+            for j in range(b.shape[1]):
+                out[i, j] += x * b[t, j]
+    return out
+
+
+@njit(cache=True)
+def matmul_bt(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a @ b.T by loops."""
+    out = np.zeros((a.shape[0], b.shape[0]))
+    for i in range(a.shape[0]):
+        for j in range(b.shape[0]):
+            s = 0.0
+            for t in range(a.shape[1]):
+                s += a[i, t] * b[j, t]
+            out[i, j] = s
+    return out
+
+
+@njit(cache=True)
+def matvec(a: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """a @ v by loops."""
+    out = np.zeros(a.shape[0])
+    for i in range(a.shape[0]):
+        s = 0.0
+        for t in range(a.shape[1]):
+            s += a[i, t] * v[t]
+        out[i] = s
+    return out
