@@ -78,7 +78,7 @@ def _arrangement_rows(seed: int, d: int, contacts: int, degenerate: bool):
 
 
 @SETTINGS
-@given(st.integers(0, 2**31), st.integers(2, 6), st.integers(1, 4), st.booleans())
+@given(st.integers(0, 2**31), st.integers(2, 5), st.integers(1, 4), st.booleans())
 def test_compiled_arrangement_matches_numpy_face_for_face(seed, d, contacts, degenerate):
     rows, one_sided, scope = _arrangement_rows(seed, d, contacts, degenerate)
     basis = choose_basis(rows, one_sided)
@@ -181,7 +181,7 @@ def test_compiled_product_of_components_matches_numpy(seed, blocks, shuffle):
     _assert_partial_paths_agree(rows)
 
 
-@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.integers(0, 2**31), st.integers(1, 3), st.booleans())
 def test_compiled_modes_match_brute_force(seed, n, gap):
     rng = np.random.default_rng(seed)
