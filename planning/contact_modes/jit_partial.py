@@ -150,7 +150,7 @@ def sort_keys(flat: np.ndarray) -> np.ndarray:
         for word in range(w):
             key = np.int64(0)
             for j in range(word * _DIGITS, min(m, (word + 1) * _DIGITS)):
-                key = key * 3 + (flat[g, j] + 1)
+                key = key * 3 + np.int64(flat[g, j]) + 1
             keys[g, word] = key
     return keys
 
@@ -226,10 +226,11 @@ def component_modes(unit: np.ndarray, zero: np.ndarray, basis: np.ndarray, frame
     reduced, _ = normalize_rows(matmul(unit[nz], frame), tol)
     rays, inc, dims, signs = build_arrangement(reduced, nz < n, tol, scope, local_basis)
     code = _codes(signs, idx, nz, nc, k)
-    faces = np.arange(code.shape[0])
     if homog and contacts[-1] == n - 1:
         faces = np.nonzero(code[:, nc - 1, 0] > 0)[0]
-    pick = faces[merge_pieces(code[faces], dims[faces])]
+        pick = faces[merge_pieces(code[faces], dims[faces])]
+    else:
+        pick = merge_pieces(code, dims)
     return contacts, code[pick], _samples(inc, rays, pick, frame), dims[pick]
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from planning.geometry.jit_linalg import inverse, matmul_bt, matvec
+from planning.geometry.jit_linalg import inverse, matvec
 
 
 @njit(cache=True)
@@ -346,13 +346,16 @@ def two_sided_cuts(rays: np.ndarray, inc: np.ndarray, dims: np.ndarray, rows: np
 def ray_signs(rays: np.ndarray, inc: np.ndarray, rows: np.ndarray, tol: float) -> np.ndarray:
     """Signs (f, m) of ``rows`` on the faces (`arrangement.ray_signs`): + when some ray of the
     face is positive, - when some is negative, 0 when both or none."""
-    f, m = inc.shape[0], rows.shape[0]
+    f, m, w = inc.shape[0], rows.shape[0], inc.shape[1]
+    pos, neg, _ = _row_bits(rays, rows, np.arange(m), np.full(m, -1), tol, w)
     signs = np.zeros((f, m), dtype=np.int8)
-    values = matmul_bt(rows, rays)
-    for i in range(m):
-        pos, neg = side_bits(values[i], tol, inc.shape[1])
-        for g in range(f):
-            signs[g, i] = np.int8(meets(inc[g], pos)) - np.int8(meets(inc[g], neg))
+    for g in range(f):
+        for i in range(m):
+            has_pos = has_neg = False
+            for x in range(w):
+                has_pos |= (inc[g, x] & pos[i, x]) != 0
+                has_neg |= (inc[g, x] & neg[i, x]) != 0
+            signs[g, i] = np.int8(has_pos) - np.int8(has_neg)
     return signs
 
 
