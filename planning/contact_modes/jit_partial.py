@@ -258,7 +258,7 @@ def _product_lifts(contacts: np.ndarray, sizes: np.ndarray, counts: np.ndarray,
     x_c A_c^T pinv(A)_c^T, pinv(A) = F ((A F)^T A F)^{-1} (A F)^T for the orthonormal frame F
     of the row space and A the rows component by component (`partial.product_modes`)."""
     n, parts = contacts.size, sizes.size
-    blocks = component_rows(contacts, n, k)  # wrong order: rebuilt component by component
+    blocks = np.empty(n * (k + 1), dtype=np.int64)  # each component's rows, end to end
     start, at = 0, 0
     for c in range(parts):
         rc = component_rows(contacts[start : start + sizes[c]], n, k)
