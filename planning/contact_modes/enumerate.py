@@ -12,11 +12,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planning.contact_modes import jit_partial
 from planning.contact_modes.lattice import ModeLattice
 from planning.contact_modes.partial import partial_modes
 from planning.contact_modes.rows import ContactRows
 from planning.contact_modes.ss_modes import ss_modes
 from planning.geometry.cone import cone_faces
+from planning.geometry.jit_cone import OK, cs_faces
 from planning.geometry.linalg import DEFAULT_TOL, row_space
 from planning.geometry.matroid import matroid_components
 from planning.geometry.signs import lexsort_rows
@@ -53,9 +55,19 @@ def _unlift(samples: np.ndarray, lifted: bool) -> np.ndarray:
     return samples[:, :-1] / samples[:, -1:]
 
 
-def enumerate_cs_modes(rows: ContactRows, tol: float = DEFAULT_TOL) -> CsModes:
-    """Contacting/separating modes by the convex-hull method (Algorithm 4)."""
+def enumerate_cs_modes(rows: ContactRows, tol: float = DEFAULT_TOL,
+                       compiled: bool = True) -> CsModes:
+    """Contacting/separating modes by the convex-hull method (Algorithm 4).
+
+    ``compiled``: try the one-call compiled fast path (`jit_cone.cs_faces`) first; the numpy
+    pipeline runs when it does not apply (and always with ``compiled=False``, the reference).
+    """
     normal, _, lifted = lift(rows)
+    if compiled:
+        status, sep, samples, dims = cs_faces(np.ascontiguousarray(normal), rows.n_contacts,
+                                              lifted, tol)
+        if status == OK:
+            return CsModes(sep, samples, dims)
     faces = cone_faces(normal, tol, covers=False)
     sep, samples, dims = ~faces.tight, faces.samples, faces.dims
     if lifted:
@@ -117,19 +129,25 @@ def _combine(parts, groups, normal, tangent):
 
 
 def enumerate_modes(
-    rows: ContactRows, method: str = "partial", tol: float = DEFAULT_TOL
+    rows: ContactRows, method: str = "partial", tol: float = DEFAULT_TOL, compiled: bool = True
 ) -> ModeLattice:
     """All contact modes (cs-mode plus tangent signs of contacting contacts) of a scene.
 
     ``method='partial'``: one partial hyperplane arrangement for all cs-modes (section 4.6.2,
     tangent rows cut only where their contact touches); ``'partial-cs'``: Algorithm 6 once per
     cs-mode (cs-modes from Algorithm 4); ``'zonotope'``: Algorithm 5 once per cs-mode.
+    ``compiled`` (method 'partial'): one compiled call (`jit_partial.partial_modes`) instead of
+    the numpy pipeline of `partial.partial_modes` (the reference, same modes in the same order).
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
     normal, tangent, lifted = lift(rows)
     n = rows.n_contacts
     d = tangent.shape[2]
+    if method == "partial" and compiled and n:
+        sep, tan, samples, dims = jit_partial.partial_modes(
+            np.ascontiguousarray(normal), np.ascontiguousarray(tangent), lifted, n, tol)
+        return ModeLattice(sep, tan, samples, dims)
     if method == "partial":
         modes, rank_all = partial_modes(normal, tangent, lifted, tol)
         dims = modes.dims + d - rank_all - (1 if lifted else 0)
