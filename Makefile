@@ -26,6 +26,8 @@ $(BIN)/python:
 
 $(STAMP): pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[dev]'
+	@echo "compiling the contact-mode kernels (numba, once: about a minute)"
+	$(BIN)/python -m planning.contact_modes.warm_up
 	touch $(STAMP)
 
 clean:

@@ -210,3 +210,13 @@ def test_compiled_merge_matches_lexsort(seed, width, pieces):
     keys = jit_partial.sort_keys(code)
     assert np.array_equal(jit_partial.lex_order(keys, np.zeros(pieces, np.int64)),
                           lexsort_rows(code))
+
+
+def test_the_warm_up_scene_reaches_the_kernels_and_counts_right():
+    """`make install`'s warm-up (planning/contact_modes/warm_up.py) enumerates a two-component
+    scene with a gap: its counts agree with the brute-force LP enumerator."""
+    from planning.contact_modes import brute_force_cs_modes, brute_force_modes
+    from planning.contact_modes.warm_up import compile_kernels, warm_up_rows
+
+    rows = warm_up_rows()
+    assert compile_kernels() == (len(brute_force_cs_modes(rows)), len(brute_force_modes(rows)))
