@@ -163,6 +163,14 @@ class ControllerState:
         """Pushes executed."""
         return sum(r.executed for r in self.records)
 
+    def __deepcopy__(self, memo: dict) -> ControllerState:
+        """The state itself: it is immutable (frozen, its tuples hold frozen records whose
+        arrays are never written), and the controller changes it only by setting a new one.
+        Drake clones an abstract state (a deep copy) at every event, 50 times a simulated
+        second; copying the growing push records made that 65 % of a 30-minute Word-IcRa
+        run's time (py-spy, receding executor, at t = 1600 s)."""
+        return self
+
 
 class PushRearrangementController(LeafSystem):
     """Plans and executes pushes one at a time from the measured poses (module docstring)."""

@@ -317,3 +317,22 @@ def test_receding_scenario_loads():
     scenario = load_rearrangement_scenario(SCENARIOS_DIR / "word-icra-receding.yaml")
     assert scenario.execution.method == "receding"
     assert Path(scenario.problem).name == "word-icra.yaml"
+
+
+def test_a_cloned_context_shares_the_controller_state_until_one_changes_it():
+    """Drake clones abstract states at every event; ControllerState's deep copy is the state
+    itself (it is immutable), so a clone costs nothing, and a change in one context (a new
+    state set by an event) leaves the other context's state as it was."""
+    scenario, instance, built, simulator, root = _diagram()
+    simulator.Initialize()
+    controller = built.controller
+    context = controller.GetMyMutableContextFromRoot(root)
+    block = instance.initial[0]
+    _send_push(controller, context, np.array([block[0] - 0.05, block[1]]))
+    before = controller.state(context)
+    clone = root.Clone()
+    assert controller.state(controller.GetMyContextFromRoot(clone)) is before
+    simulator.AdvanceTo(3.0)
+    assert controller.state(context) is not before
+    assert controller.state(controller.GetMyContextFromRoot(clone)) is before
+    assert before.phase == "approach" and before.records[0].executed is False
