@@ -75,7 +75,8 @@ JS_ERROR = re.compile(r"CONSOLE[^\]]*\] \"(Uncaught|[A-Za-z]*Error\b)")
 
 
 def render(url: str, out: Path, size: tuple[int, int] = (1280, 800)) -> tuple[np.ndarray, str]:
-    """A screenshot of `url` in headless Chromium (SwiftShader WebGL) and its console log."""
+    """A screenshot of `url` in headless Chromium (SwiftShader WebGL) and its console log.
+    Software WebGL on a loaded 2-core machine once took over 120 s for the replay: 300 s."""
     profile = out.parent / f"profile-{out.stem}"
     profile.mkdir()
     cmd = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
@@ -83,7 +84,7 @@ def render(url: str, out: Path, size: tuple[int, int] = (1280, 800)) -> tuple[np
            "--disable-sync", "--enable-unsafe-swiftshader", f"--user-data-dir={profile}",
            f"--window-size={size[0]},{size[1]}", "--virtual-time-budget=8000",
            "--enable-logging=stderr", "--v=0", f"--screenshot={out}", url]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120,
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300,
                           stdin=subprocess.DEVNULL)
     assert out.is_file(), proc.stderr[-2000:]
     import matplotlib.image
