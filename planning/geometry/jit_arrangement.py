@@ -151,22 +151,9 @@ def _stack_dims(dims: np.ndarray, pick: np.ndarray, more: np.ndarray,
 
 
 @njit(cache=True)
-def _stack_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """The float rows of a, then those of b."""
-    out = np.empty((a.shape[0] + b.shape[0], a.shape[1]))
-    for i in range(a.shape[0]):
-        for j in range(a.shape[1]):
-            out[i, j] = a[i, j]
-    for i in range(b.shape[0]):
-        for j in range(a.shape[1]):
-            out[a.shape[0] + i, j] = b[i, j]
-    return out
-
-
-@njit(cache=True)
-def _stack_words(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """The int64 rows of a, then those of b."""
-    out = np.empty((a.shape[0] + b.shape[0], a.shape[1]), dtype=np.int64)
+def _stack(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The rows of a, then those of b (float rays or int64 bit words: one kernel per dtype)."""
+    out = np.empty((a.shape[0] + b.shape[0], a.shape[1]), dtype=a.dtype)
     for i in range(a.shape[0]):
         for j in range(a.shape[1]):
             out[i, j] = a[i, j]
@@ -199,7 +186,7 @@ def split_faces(rays: np.ndarray, inc: np.ndarray, dims: np.ndarray, sidx: np.nd
     new_dims = _stack_dims(dims, np.arange(f), dims[sidx], dims[sidx] - 1)
     if two.size == 0:
         return rays, out, new_dims
-    return _stack_rows(rays, _new_rays(rays, inc, two, v, tol)), out, new_dims
+    return _stack(rays, _new_rays(rays, inc, two, v, tol)), out, new_dims
 
 
 @njit(cache=True)
@@ -239,11 +226,11 @@ def split_one_sided(rays: np.ndarray, inc: np.ndarray, dims: np.ndarray, sidx: n
     for i in range(sidx.size):
         for w in range(pos.size):
             zero[i, w] &= ~pos[w]
-    out = _stack_words(kept, _compact(zero, live, n_bits, w_out))
+    out = _stack(kept, _compact(zero, live, n_bits, w_out))
     new_dims = _stack_dims(dims, keep, dims[sidx] - 1, dims[:0])
     new_rays = rays[live]
     if two.size:
-        new_rays = _stack_rows(new_rays, _new_rays(rays, inc, two, v, tol))
+        new_rays = _stack(new_rays, _new_rays(rays, inc, two, v, tol))
     return new_rays, out, new_dims
 
 
