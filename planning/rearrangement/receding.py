@@ -3,12 +3,25 @@
 The thesis ran only epsilon-greedy on hardware, because "executing an open-loop sequence of
 actions quickly leads to divergent states" (3.6.4). This executor keeps the current ILS plan
 (Algorithm 2) and, before every push, (1) re-simulates the remainder of the previous plan from
-the measured state (greedy actions re-steered, eq. 3.1; actions whose pre-push pose is no
-longer free, or that change nothing, dropped), keeping it up to its lowest-cost state, (2)
-continues ILS from there for a short time (the warm start), and (3) executes the plan's next
-action only if the plan predicts a lower cost after it than now; otherwise it re-plans from
-the measured state without the warm start, a few times, and reports no action. Every executed
-action therefore lowers the predicted cost-to-goal.
+the measured state (greedy actions re-steered, eq. 3.1; a pre-push pose that an object now
+overlaps moved back, as the thesis' top-contact retry does; actions whose pre-push pose is
+still taken, or that change nothing, dropped) up to a horizon, (2) keeps the plan's steps
+beyond the horizon as they were predicted if the re-simulated state at the horizon is where
+the plan expected it (every block within the tracking tolerance), and otherwise keeps the
+re-simulated part up to its lowest-cost state, (3) continues ILS from the end of what it kept
+for a short time (the warm start: the plan's frontier moves on, as in Algorithm 2), and (4)
+executes the plan's next action only if the plan predicts a lower cost than now (after the
+action, or at the plan's end); otherwise it re-plans from the measured state without the
+warm start, a few times, and reports no action.
+
+Re-simulating the plan is what the pose noise breaks: the planner puts the pusher 0.01 block
+sides from the objects (actions.GAP), so a measurement a fraction of a millimetre off made a
+planned pre-push pose overlap a block and the action was dropped (6-11 of 20 with 0.5 mm
+noise on Word-IcRa). A taken pre-push pose is now moved back along the push, at most as far
+as the thesis' top-contact retry (free_start); with that, the executor in a Box2D world
+with 0.5 mm pose noise (Word-IcRa trial 0, 1 CPU s per push) reached cost 0.86 after 300
+pushes, against 1.52 without it and 0.93 for open-loop ILS after 300 actions. The kept tail
+mattered less: it was kept before 17 of those 300 pushes.
 """
 
 import dataclasses as dc
@@ -32,7 +45,7 @@ class RecedingDecision:
     the plan's remaining actions after it, the next call's warm start."""
 
     step: Step | None
-    remainder: tuple[Action, ...]
+    remainder: tuple[Step, ...]  # with the states the plan predicts
     predicted_final_cost: float  # the plan's cost at its end (the current cost if no plan)
     warm_steps: int  # actions of the previous plan that were kept
 
@@ -44,25 +57,93 @@ def start_is_free(scene: Scene, poses: np.ndarray, action: Action) -> bool:
     return not bool(np.any((intervals[:, 0] < 0.0) & (intervals[:, 1] > 0.0)))
 
 
-def replay(ctx: SearchContext, poses: np.ndarray, evaluation: Evaluation,
-           actions: tuple[Action, ...]) -> list[Step]:
-    """The actions re-simulated one after another from `poses` (dropped where the pre-push
-    pose is taken or nothing changes), cut at their lowest cost; empty unless that cost is
-    below `evaluation.cost`."""
+RETRY_SHIFT = 0.12
+"""Largest shift, in block sides, of a re-simulated action's pre-push pose back along its
+direction when an object now overlaps it: the thesis' top-contact retry (3 mm behind on
+25.4 mm blocks, 3.6.3). The planner places the pusher 0.01 block sides from the objects
+(actions.GAP), so a measurement a fraction of a millimetre off makes a planned pose overlap:
+without the shift, re-simulating 20 Word-IcRa actions from poses with 0.5 mm noise dropped
+6-11 of them."""
+
+
+def free_start(scene: Scene, poses: np.ndarray, action: Action) -> Action | None:
+    """The action with its pre-push pose moved back along its direction (at most
+    RETRY_SHIFT block sides) to the nearest pose that overlaps no object, its push lengthened
+    by the same; None if there is none that near."""
+    start, direction = np.asarray(action.start), np.asarray(action.direction)
+    intervals = blocking_intervals(start, direction, np.asarray(scene.pusher_size), poses,
+                                   scene.sizes)
+    intervals = intervals[(intervals[:, 0] < intervals[:, 1]) & (intervals[:, 1] > 0.0)]
+    back = 0.0
+    for lo, hi in intervals[np.argsort(intervals[:, 0])]:
+        if lo > back:
+            break
+        back = max(back, float(hi))
+    if back == 0.0:
+        return action
+    back += 1e-3 * float(np.max(scene.sizes))
+    if back > RETRY_SHIFT * float(np.max(scene.sizes)):
+        return None
+    return dc.replace(action, start=start - back * direction, distance=action.distance + back)
+
+
+def resimulate(ctx: SearchContext, poses: np.ndarray, actions: tuple[Action, ...]
+               ) -> tuple[list[Step], int]:
+    """The actions re-simulated one after another from `poses` (pre-push poses moved back
+    where an object now overlaps them, free_start), dropping those whose pre-push pose is
+    still taken or that change nothing; also the number dropped."""
     steps: list[Step] = []
-    scene = ctx.scene
+    scene, dropped = ctx.scene, 0
     for action in actions:
-        if not start_is_free(scene, poses, action):
-            continue
-        step = rollout(ctx.sim, ctx.instance.objective, poses, action, ctx.centre_bounds)
+        placed = free_start(scene, poses, action)
+        step = (rollout(ctx.sim, ctx.instance.objective, poses, placed, ctx.centre_bounds)
+                if placed is not None else None)
         if step is None:
+            dropped += 1
             continue
         steps.append(step)
         poses = step.state
+    return steps, dropped
+
+
+def lowering_prefix(steps: list[Step], evaluation: Evaluation) -> list[Step]:
+    """`steps` cut at their lowest cost; empty unless that cost is below `evaluation.cost`."""
     if not steps:
         return []
     keep = best_prefix(steps)
     return steps[:keep] if steps[keep - 1].evaluation.cost < evaluation.cost else []
+
+
+def replay(ctx: SearchContext, poses: np.ndarray, evaluation: Evaluation,
+           actions: tuple[Action, ...]) -> list[Step]:
+    """The actions re-simulated from `poses` (resimulate), cut at their lowest cost; empty
+    unless that cost is below `evaluation.cost`."""
+    return lowering_prefix(resimulate(ctx, poses, actions)[0], evaluation)
+
+
+def tracks(instance: Instance, state: np.ndarray, predicted: np.ndarray,
+           tolerance: float) -> bool:
+    """Whether every object of `state` is within `tolerance` of its pose in `predicted`:
+    positions by distance, angles (modulo the object's symmetry) as arc length at the
+    object's half diagonal."""
+    offset = np.linalg.norm(state[:, :2] - predicted[:, :2], axis=1)
+    period = 2.0 * np.pi / instance.symmetry
+    turn = np.abs((state[:, 2] - predicted[:, 2] + period / 2) % period - period / 2)
+    arc = turn * np.linalg.norm(instance.sizes, axis=1) / 2.0
+    return bool(np.all(offset < tolerance) and np.all(arc < tolerance))
+
+
+def warm_start(ctx: SearchContext, poses: np.ndarray, evaluation: Evaluation,
+               remainder: tuple[Step, ...], horizon: int, tolerance: float) -> list[Step]:
+    """Steps (1)-(2) of the module docstring: the previous plan re-simulated up to `horizon`
+    from the measured `poses`, followed by its predicted tail if the re-simulation tracks the
+    prediction."""
+    head, tail = remainder[:horizon], remainder[horizon:]
+    steps, dropped = resimulate(ctx, poses, tuple(s.action for s in head))
+    if tail and steps and dropped == 0 and tracks(ctx.instance, steps[-1].state,
+                                                   head[-1].state, tolerance):
+        return steps + list(tail)
+    return lowering_prefix(steps, evaluation)
 
 
 PLANNING_CLOCK = time.thread_time
@@ -70,22 +151,25 @@ PLANNING_CLOCK = time.thread_time
 same search whatever else runs on the machine (a wall-clock budget gave a trial on a shared
 machine 30-50 % of the search it asked for)."""
 HORIZON = 20
-"""Actions of the previous plan's remainder that are re-simulated and kept (the rest is
-dropped and re-planned): replaying a whole Word-IcRa plan (~700 actions) before every push
-would cost ~15 s."""
+"""Actions of the previous plan's remainder that are re-simulated from the measured state
+before every push (the rest is kept as predicted, or dropped): replaying a whole Word-IcRa
+plan (~700 actions) before every push would cost ~15 s."""
 RULES = ("next", "final")
 """When the plan's next action is executed: "next", if the predicted cost after it is below
 the current cost; "final", if the plan's predicted cost at its end is."""
 
 
-def receding_step(instance: Instance, poses: np.ndarray, remainder: tuple[Action, ...] = (),
+def receding_step(instance: Instance, poses: np.ndarray, remainder: tuple[Step, ...] = (),
                   seed: int | list[int] = 0, time_limit: float = 1.0,
                   sim: PushSimulator | None = None, attempts: int = 3, rule: str = "next",
-                  horizon: int = HORIZON) -> RecedingDecision:
+                  horizon: int = HORIZON, tolerance: float | None = None
+                  ) -> RecedingDecision:
     """The next action of the receding-horizon ILS executor from measured `poses` (module
-    docstring), with `remainder` the previous plan's unexecuted actions (the first `horizon`
-    of them re-simulated as the warm start), `time_limit` CPU seconds of ILS per attempt, at most
-    `attempts` plans, and `rule` (RULES) deciding whether the next action is executed."""
+    docstring), with `remainder` the previous plan's unexecuted steps (the first `horizon`
+    of them re-simulated; the rest kept if the re-simulation tracks the plan within
+    `tolerance`, default the smallest goal tolerance), `time_limit` CPU seconds of ILS per
+    attempt, at most `attempts` plans, and `rule` (RULES) deciding whether the next action is
+    executed."""
     if rule not in RULES:
         raise ValueError(f"unknown rule '{rule}'; expected one of {RULES}")
     sim = sim or make_simulator(instance)
@@ -94,14 +178,21 @@ def receding_step(instance: Instance, poses: np.ndarray, remainder: tuple[Action
     evaluation = instance.objective.evaluate(poses)
     if evaluation.success:
         return RecedingDecision(None, (), evaluation.cost, 0)
-    warm = replay(SearchContext(instance, sim, rng, math.inf), poses, evaluation,
-                  tuple(remainder[:horizon]))
+    if tolerance is None:
+        tolerance = min_goal_tolerance(instance)
+    warm = warm_start(SearchContext(instance, sim, rng, math.inf), poses, evaluation,
+                      tuple(remainder), horizon, tolerance)
     for attempt in range(attempts):
         kept = warm if attempt == 0 else []
         ctx = SearchContext(instance, sim, rng, PLANNING_CLOCK() + time_limit,
                             clock=PLANNING_CLOCK)
         steps = iterated_local_search(ctx, poses, kept).steps
         if steps and steps[0 if rule == "next" else -1].evaluation.cost < evaluation.cost:
-            rest = tuple(s.action for s in steps[1:])
+            rest = tuple(steps[1:])
             return RecedingDecision(steps[0], rest, steps[-1].evaluation.cost, len(kept))
     return RecedingDecision(None, (), evaluation.cost, 0)
+
+
+def min_goal_tolerance(instance: Instance) -> float:
+    """The smallest goal tolerance of the problem's terms (delta of thesis 3.4.1)."""
+    return float(min(term.tolerance for term in instance.objective.terms))

@@ -25,10 +25,10 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, LeafSystem, State
 
 from hardware.pose_source import PoseMeasurement, planar_pose
-from planning.rearrangement.actions import Action
 from planning.rearrangement.instance import Instance
 from planning.rearrangement.planner import make_simulator, next_step
 from planning.rearrangement.receding import receding_step
+from planning.rearrangement.steering import Step
 from systems.errors import ScenarioError
 from systems.rearrangement.scenario import PushExecution
 
@@ -154,9 +154,9 @@ class ControllerState:
     stale_plans: int = 0  # plans made from poses captured before the last push ended
     records: tuple[PushRecord, ...] = ()
     reason: str = ""  # why the run is done
-    # method "receding": the current ILS plan's actions after the push being executed, in
-    # problem units (the next plan's warm start).
-    remainder: tuple[Action, ...] = ()
+    # method "receding": the current ILS plan's steps after the push being executed, in
+    # problem units, with their predicted states (the next plan's warm start).
+    remainder: tuple[Step, ...] = ()
 
     @property
     def pushes(self) -> int:

@@ -26,8 +26,12 @@ def check_like_simulated(summary: dict) -> None:
     assert summary["exit_code"] == 0, summary
     assert summary["stop_reason"] == "task done", summary
     x, y, yaw = (summary["final_pose"][k] for k in ("x", "y", "yaw_deg"))
-    assert abs(x - SIMULATED_FINAL[0]) < 0.01 and abs(y - SIMULATED_FINAL[1]) < 0.01
-    assert abs(yaw - SIMULATED_FINAL[2]) < 8.0
+    # On a failure the message carries the whole summary, the achieved real-time rates of
+    # the emulated world and of the run's Diagram included: the one failure seen (yaw 40.3
+    # deg) came while two 30-minute benchmark trials ran beside the suite; six runs beside
+    # two nice'd jobs ended at 54.44-54.60 deg.
+    assert abs(x - SIMULATED_FINAL[0]) < 0.01 and abs(y - SIMULATED_FINAL[1]) < 0.01, summary
+    assert abs(yaw - SIMULATED_FINAL[2]) < 8.0, summary
     targets = summary["emulator_targets"]
     assert targets["targets"] > 500
     assert targets["outside_limits"] == 0 and targets["over_speed"] == 0, targets

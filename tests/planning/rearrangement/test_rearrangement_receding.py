@@ -82,7 +82,8 @@ def test_final_rule_executes_the_kept_plan_as_planned(tmp_path):
     ctx = search.SearchContext(instance, Box2DPushSim(instance.sizes, (0.5, 3.0)),
                                np.random.default_rng(0), math.inf)
     state = first.step.state
-    steps = replay(ctx, state, instance.objective.evaluate(state), first.remainder)
+    steps = replay(ctx, state, instance.objective.evaluate(state),
+                   tuple(s.action for s in first.remainder))
     assert steps and steps[-1].evaluation.cost <= first.predicted_final_cost + 1e-9
     with pytest.raises(ValueError, match="rule"):
         receding_step(instance, instance.initial, rule="always")
@@ -129,3 +130,54 @@ def test_the_planning_budget_is_measured_on_the_planning_clock(tmp_path, monkeyp
     instance = instance_of(tmp_path, THREE_BLOCKS)
     receding_step(instance, instance.initial, seed=0, time_limit=2.5, attempts=2)
     assert 0 < len(readings) <= 2 * (1 + 4)  # per attempt: the deadline, then <= 4 checks
+
+
+def test_free_start_moves_a_taken_pre_push_pose_back_like_the_top_contact_retry():
+    from planning.rearrangement.receding import RETRY_SHIFT, free_start
+
+    scene = Scene(np.array([[4.0, 4.0], [4.0, 4.0]]), np.array([0.5, 3.0]),
+                  np.array([[-20, -20], [20, 20]]), "nesw")
+    push = Action(np.array([-2.5, 0.0]), np.array([1.0, 0.0]), 5.0, True, 0)
+    poses = np.array([[0.0, 0.0, 0.0], [-6.0, 0.0, 0.0]])
+    assert free_start(scene, poses, push) is push  # already free: unchanged
+    # The target 0.4 units nearer the pusher (a measurement a little off): the pusher overlaps
+    # it by 0.15 and moves back just clear of it, the push ending where it did.
+    nearer = poses.copy()
+    nearer[0, 0] = -0.4
+    moved = free_start(scene, nearer, push)
+    assert moved is not None and start_is_free(scene, nearer, moved)
+    back = push.start[0] - moved.start[0]
+    assert 0.0 < back <= RETRY_SHIFT * 4.0 and moved.start[1] == push.start[1]
+    assert moved.distance == pytest.approx(push.distance + back)
+    assert moved.start[0] == pytest.approx(-0.4 - 2.0 - 0.25, abs=5e-3)
+    # A pose buried deeper than the retry shift is not moved.
+    deeper = poses.copy()
+    deeper[0, 0] = -1.0
+    assert free_start(scene, deeper, push) is None
+
+
+def test_the_plan_beyond_the_horizon_is_kept_only_while_the_world_tracks_it(tmp_path):
+    from planning.rearrangement.receding import tracks
+
+    instance = instance_of(tmp_path, THREE_BLOCKS)
+    first = receding_step(instance, instance.initial, seed=3, time_limit=0.5, rule="final")
+    assert len(first.remainder) >= 3
+    state = first.step.state
+    # From the predicted state the re-simulated horizon is the prediction: all of it kept.
+    kept = receding_step(instance, state, first.remainder, seed=4, time_limit=0.01,
+                         rule="final", horizon=1)
+    assert kept.warm_steps == len(first.remainder)
+    # A block moved by twice the tolerance before the horizon's end: the tail is dropped.
+    moved = state.copy()
+    moved[:, 0] += 1.0  # every block 1 unit off, the goal tolerance being 0.5
+    dropped = receding_step(instance, moved, first.remainder, seed=4, time_limit=0.01,
+                            rule="final", horizon=1)
+    assert dropped.warm_steps <= 1
+    # tracks(): positions by distance, angles modulo the symmetry (square: a quarter turn).
+    turned = state.copy()
+    turned[0, 2] += math.pi / 2
+    assert list(instance.symmetry) == [4, 4, 4]  # squares
+    assert tracks(instance, turned, state, 0.1)
+    turned[0, 2] -= 0.1  # 0.1 rad at the half diagonal (2.83): 0.28 units of arc
+    assert tracks(instance, turned, state, 0.3) and not tracks(instance, turned, state, 0.25)
+    assert not tracks(instance, moved, state, 0.5) and tracks(instance, state, state, 1e-9)
