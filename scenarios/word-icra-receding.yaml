@@ -11,3 +11,13 @@ execution:
   # Execute the next action if the plan predicts a lower cost at its end than now (in
   # Box2D the executor then spends its pushes as ILS does; "next" is measured slower).
   receding_rule: final
+  # Faster free-space moves than sorting-32.yaml's (the pushes themselves stay at 50 mm/s,
+  # the descent onto the blocks stays slow): 0.5 m/s above the blocks, turning at 6 rad/s
+  # (the IRB 140's axis 6 is rated 7.85 rad/s) and lifting at 0.25 m/s. A push then takes
+  # 1.98 s instead of 2.5 (101 pushes in 200 simulated s against 80, no top contacts), so
+  # 30 minutes hold ~900 pushes; ILS needs ~700 actions for trial 0 in Box2D alone.
+  travel_speed: 0.5
+  yaw_speed: 6.0
+  lift_speed: 0.25
+  # Never the binding limit within the 30 minutes.
+  max_pushes: 2000

@@ -194,6 +194,7 @@ class PushRearrangementController(LeafSystem):
         self._touch_band = (top + TOUCH_MARGIN, top - TOUCH_MARGIN)
         e = execution
         self._speeds = Speeds(e.travel_speed, e.vertical_speed, e.yaw_speed, e.push_speed)
+        self._lift_speeds = dc.replace(self._speeds, vertical=e.lift_speed)
         self._pose_ports = [
             self.DeclareAbstractInputPort(f"{name}.pose_measured",
                                           AbstractValue.Make(PoseMeasurement()))
@@ -302,7 +303,8 @@ class PushRearrangementController(LeafSystem):
         x, y = push.start
         up = [q[0], q[1], max(q[2], self._z_travel), q[3]]
         above = np.array([x, y, self._z_travel, yaw])
-        motion = extend(motion, [np.array(up), above], self._speeds)
+        motion = extend(motion, [np.array(up)], self._lift_speeds)
+        motion = extend(motion, [above], self._speeds)
         motion = Motion(np.append(motion.times, motion.end_time + self._execution.dwell),
                         np.vstack([motion.knots, above]))
         # Down to just above the blocks' tops, slowly past them (where a top contact
@@ -356,4 +358,4 @@ class PushRearrangementController(LeafSystem):
     def _lift(self, q: np.ndarray, t: float) -> Motion:
         """Straight up from `q` at time `t` to the travel height."""
         return extend(hold(q, t), [np.array([q[0], q[1], self._z_travel, q[3]])],
-                      self._speeds)
+                      self._lift_speeds)

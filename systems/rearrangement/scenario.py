@@ -79,8 +79,11 @@ class PushExecution:
     push_speed: float = 0.05
     # Speed of the fence moving between pushes (above the blocks), m/s.
     travel_speed: float = 0.25
-    # Speed of the fence going down and up, m/s.
+    # Speed of the fence going down, m/s.
     vertical_speed: float = 0.1
+    # Speed of the fence going up (after a push, or off a block top), m/s: the slide is not
+    # watched for top contacts then, so it may be faster than the descent.
+    lift_speed: float = 0.1
     # Speed of the fence passing the blocks' tops on its way down (where it may land on
     # one), m/s.
     touch_speed: float = 0.02
@@ -116,7 +119,8 @@ class PushExecution:
     __checks__ = {"method": one_of("", "ils", "egreedy", "receding"),
                   "receding_rule": one_of("next", "final"), "replan_time_limit": POSITIVE,
                   "min_push": NON_NEGATIVE, "seed": SEED, "push_speed": POSITIVE,
-                  "travel_speed": POSITIVE, "vertical_speed": POSITIVE, "touch_speed": POSITIVE,
+                  "travel_speed": POSITIVE, "vertical_speed": POSITIVE, "lift_speed": POSITIVE,
+                  "touch_speed": POSITIVE,
                   "yaw_speed": POSITIVE, "clearance": NON_NEGATIVE, "dwell": NON_NEGATIVE,
                   "top_contact_threshold": POSITIVE, "retry_offset": NON_NEGATIVE,
                   "max_retries": NON_NEGATIVE_INT, "settle_time": NON_NEGATIVE,
