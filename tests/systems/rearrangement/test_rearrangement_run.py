@@ -336,3 +336,18 @@ def test_a_cloned_context_shares_the_controller_state_until_one_changes_it():
     assert controller.state(context) is not before
     assert controller.state(controller.GetMyContextFromRoot(clone)) is before
     assert before.phase == "approach" and before.records[0].executed is False
+
+
+def test_the_fence_lifts_at_the_lift_speed_and_comes_down_at_the_vertical_speed():
+    _, instance, built, _, _ = _diagram({"lift_speed": 0.25, "vertical_speed": 0.1})
+    controller = built.controller
+    low = np.array([0.0, -0.5, controller._z_push, 0.0])
+    rise = controller._z_travel - controller._z_push
+    lift = controller._lift(low, 2.0)
+    assert lift.end_time - 2.0 == pytest.approx(rise / 0.25)
+    push = Push(np.array([0.0, -0.5]), np.array([1.0, 0.0]), 0.03, 0, 0.0)
+    approach = controller._approach_motion(hold(low, 0.0), push)
+    assert approach.times[1] == pytest.approx(rise / 0.25)  # straight up, at the lift speed
+    # Down from the travel height: the first part at the vertical speed.
+    drop = approach.knots[3][2] - approach.knots[4][2]
+    assert approach.times[4] - approach.times[3] == pytest.approx(drop / 0.1)
