@@ -42,7 +42,7 @@ from planning.rearrangement.steering import Step, rollout
 @dc.dataclass(frozen=True)
 class RecedingDecision:
     """What the executor does next: `step` (None: no action lowers the predicted cost) and
-    the plan's remaining actions after it, the next call's warm start."""
+    the plan's remaining steps after it, the next call's warm start."""
 
     step: Step | None
     remainder: tuple[Step, ...]  # with the states the plan predicts
@@ -70,6 +70,8 @@ def free_start(scene: Scene, poses: np.ndarray, action: Action) -> Action | None
     """The action with its pre-push pose moved back along its direction (at most
     RETRY_SHIFT block sides) to the nearest pose that overlaps no object, its push lengthened
     by the same; None if there is none that near."""
+    if start_is_free(scene, poses, action):
+        return action
     start, direction = np.asarray(action.start), np.asarray(action.direction)
     intervals = blocking_intervals(start, direction, np.asarray(scene.pusher_size), poses,
                                    scene.sizes)
@@ -79,8 +81,6 @@ def free_start(scene: Scene, poses: np.ndarray, action: Action) -> Action | None
         if lo > back:
             break
         back = max(back, float(hi))
-    if back == 0.0:
-        return action
     back += 1e-3 * float(np.max(scene.sizes))
     if back > RETRY_SHIFT * float(np.max(scene.sizes)):
         return None
