@@ -19,5 +19,16 @@ execution:
   travel_speed: 0.5
   yaw_speed: 6.0
   lift_speed: 0.25
+  # Hold 0.1 s at the push's end: the fence finishes its travel before it lifts.
+  push_dwell: 0.1
   # Never the binding limit within the 30 minutes.
   max_pushes: 2000
+# A 10 ms plant step instead of sorting-32.yaml's 20 ms: at 20 ms the fence's contact with
+# an 11 g block resolves in jumps (a 3 mm face-on push moved a block 5.4 mm along, 5 mm
+# sideways and turned it 0.16 rad in one step), which a 3 mm goal tolerance cannot absorb;
+# at 10 ms (and at 5 ms alike) the same pushes move it 3.6, 11.1 and 31.0 mm for 3, 10 and
+# 30 mm (Box2D: 3.0, 10.0, 29.7), with no sideways jump.
+plant_config:
+  time_step: 0.01
+  contact_model: hydroelastic_with_fallback
+  discrete_contact_approximation: sap

@@ -94,6 +94,12 @@ def extend(motion: Motion, targets: list[np.ndarray], speeds: Speeds, push: bool
     return Motion(np.array(times), np.array(knots))
 
 
+def dwell(motion: Motion, seconds: float) -> Motion:
+    """`motion` followed by standing still at its end for `seconds`."""
+    return Motion(np.append(motion.times, motion.end_time + seconds),
+                  np.vstack([motion.knots, motion.end]))
+
+
 def hold(q: np.ndarray, t: float) -> Motion:
     """Standing still at `q` from time `t`."""
     return Motion(np.array([t]), np.array([q], dtype=float))
@@ -304,9 +310,7 @@ class PushRearrangementController(LeafSystem):
         up = [q[0], q[1], max(q[2], self._z_travel), q[3]]
         above = np.array([x, y, self._z_travel, yaw])
         motion = extend(motion, [np.array(up)], self._lift_speeds)
-        motion = extend(motion, [above], self._speeds)
-        motion = Motion(np.append(motion.times, motion.end_time + self._execution.dwell),
-                        np.vstack([motion.knots, above]))
+        motion = dwell(extend(motion, [above], self._speeds), self._execution.dwell)
         # Down to just above the blocks' tops, slowly past them (where a top contact
         # happens, so that the fence lands gently), then down to push height.
         touch = [np.array([x, y, z, yaw]) for z in self._touch_band]
@@ -328,7 +332,7 @@ class PushRearrangementController(LeafSystem):
         end = np.array([*(push.start + push.distance * push.direction), self._z_push,
                         s.motion.end[3]])
         motion = extend(hold(s.motion.end, t), [end], self._speeds, push=True)
-        return dc.replace(s, phase="push", motion=motion)
+        return dc.replace(s, phase="push", motion=dwell(motion, self._execution.push_dwell))
 
     def _top_contact(self, s: ControllerState, t: float) -> ControllerState:
         """Thesis 3.6.3: "On top-contact, the pusher was repositioned 3 mm behind and the

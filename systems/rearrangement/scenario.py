@@ -93,6 +93,11 @@ class PushExecution:
     clearance: float = 0.015
     # Pause above the pre-push pose before going down, for the gantry to settle, s.
     dwell: float = 0.1
+    # Hold at the push's end before lifting, s: the fence lags its command (by ~2 mm at
+    # 50 mm/s with the simulated gantry on its 20 ms plant step) and, lifting at once, it
+    # finished the push on its way up: a 3 mm push moved a block 5.4 mm and 5 mm sideways.
+    # 0 keeps the earlier behaviour (the Sorting-32 runs of the README).
+    push_dwell: float = 0.0
     # Slide deflection that counts as the fence standing on a block, m.
     top_contact_threshold: float = 0.0005
     # On top-contact the fence is put this far behind its pre-push pose and the push is
@@ -122,6 +127,7 @@ class PushExecution:
                   "travel_speed": POSITIVE, "vertical_speed": POSITIVE, "lift_speed": POSITIVE,
                   "touch_speed": POSITIVE,
                   "yaw_speed": POSITIVE, "clearance": NON_NEGATIVE, "dwell": NON_NEGATIVE,
+                  "push_dwell": NON_NEGATIVE,
                   "top_contact_threshold": POSITIVE, "retry_offset": NON_NEGATIVE,
                   "max_retries": NON_NEGATIVE_INT, "settle_time": NON_NEGATIVE,
                   "max_pose_age": NON_NEGATIVE, "max_pushes": COUNT, "max_failed_plans": COUNT,

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
+from planning.rearrangement.box2d_sim import Box2DPushSim
 from planning.rearrangement.instance import make_instance
 from planning.rearrangement.planner import next_step
 from systems.cli import main
@@ -351,3 +352,64 @@ def test_the_fence_lifts_at_the_lift_speed_and_comes_down_at_the_vertical_speed(
     # Down from the travel height: the first part at the vertical speed.
     drop = approach.knots[3][2] - approach.knots[4][2]
     assert approach.times[4] - approach.times[3] == pytest.approx(drop / 0.1)
+
+
+def test_the_fence_holds_at_the_push_end_for_push_dwell_before_lifting():
+    scenario, instance, built, simulator, root = _diagram({"push_dwell": 0.3})
+    simulator.Initialize()
+    controller = built.controller
+    context = controller.GetMyMutableContextFromRoot(root)
+    block = instance.initial[0]
+    _send_push(controller, context, np.array([block[0] - 0.05, block[1]]))
+    t = 0.0
+    while controller.state(context).phase != "push" and t < 5.0:
+        t += 0.02
+        simulator.AdvanceTo(t)
+    motion = controller.state(context).motion
+    assert controller.state(context).phase == "push"
+    assert motion.end_time - motion.times[-2] == pytest.approx(0.3)
+    assert motion.knots[-1] == pytest.approx(motion.knots[-2])  # standing still at the end
+    pushed = motion.knots[-2][:2] - motion.knots[0][:2]
+    assert pushed == pytest.approx([0.03, 0.0], abs=1e-9)
+    while controller.state(context).phase == "push":
+        t += 0.02
+        simulator.AdvanceTo(t)
+    assert t >= motion.end_time - 1e-9  # it lifted only after the hold
+
+
+@pytest.mark.parametrize("distance", [0.003, 0.01])
+def test_a_face_on_push_moves_the_block_as_box2d_predicts_at_a_10ms_plant_step(distance):
+    """Word-IcRa's world (10 ms plant step, 0.1 s hold at the push's end): a push square to
+    a block's face moves it along the push about as far as Box2D predicts, without a
+    sideways jump or a turn. At 20 ms the same 3 mm push moved
+    it 5.4 mm along, 5 mm sideways and turned it 0.16 rad."""
+    scenario = load_rearrangement_scenario(RUN_SCENARIO)
+    scenario.plant_config.time_step = 0.01
+    scenario.execution.push_dwell = 0.1
+    scenario.execution.max_pushes = 1
+    instance = make_instance(load_problem(scenario.problem))
+    built = build_rearrangement_diagram(scenario, instance)
+    simulator = Simulator(built.diagram)
+    root = simulator.get_mutable_context()
+    built.initialize(root)
+    simulator.Initialize()
+    controller = built.controller
+    context = controller.GetMyMutableContextFromRoot(root)
+    block = instance.initial[0]
+    d = np.array([math.cos(block[2]), math.sin(block[2])])
+    start = block[:2] - (0.0127 + 0.0015 + 0.00025) * d  # fence 3 mm deep, block 25.4 mm
+    push = Push(start, d, distance, 0, 0.0)
+    record = PushRecord(0.0, 0, tuple(start), tuple(d), distance, 0.0, 0.0, 0, 0, False, 0.0)
+    state = dc.replace(controller.state(context), records=(record,), planned=1)
+    context.get_mutable_abstract_state(0).set_value(controller.begin_push(state, push, 0.0))
+    simulator.AdvanceTo(4.0)
+    assert controller.state(context).phase == "done"
+    moved = built.station.true_block_poses(root)[0] - block
+    along, sideways = moved[:2] @ d, moved[:2] @ np.array([-d[1], d[0]])
+    box2d = Box2DPushSim(instance.sizes, tuple(instance.pusher_size))
+    box2d.set_state(instance.initial)
+    predicted = (box2d.push(start, d, distance).states[-1][0] - block)[:2] @ d
+    # Drake's block coasts ~1 mm further than Box2D's once the fence stops (its table
+    # friction is a viscous damping): the closed loop absorbs that, not a sideways jump.
+    assert along == pytest.approx(predicted, abs=0.002)
+    assert abs(sideways) < 0.0015 and abs(moved[2]) < 0.02
