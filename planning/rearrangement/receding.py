@@ -30,7 +30,7 @@ import time
 
 import numpy as np
 
-from planning.rearrangement.actions import Action, Scene, blocking_intervals
+from planning.rearrangement.actions import Action, Scene, blocking_intervals, free_backoff
 from planning.rearrangement.instance import Instance
 from planning.rearrangement.objective import Evaluation
 from planning.rearrangement.planner import make_simulator
@@ -73,16 +73,11 @@ def free_start(scene: Scene, poses: np.ndarray, action: Action) -> Action | None
     if start_is_free(scene, poses, action):
         return action
     start, direction = np.asarray(action.start), np.asarray(action.direction)
-    intervals = blocking_intervals(start, direction, np.asarray(scene.pusher_size), poses,
-                                   scene.sizes)
-    intervals = intervals[(intervals[:, 0] < intervals[:, 1]) & (intervals[:, 1] > 0.0)]
-    back = 0.0
-    for lo, hi in intervals[np.argsort(intervals[:, 0])]:
-        if lo > back:
-            break
-        back = max(back, float(hi))
-    back += 1e-3 * float(np.max(scene.sizes))
-    if back > RETRY_SHIFT * float(np.max(scene.sizes)):
+    size = float(np.max(scene.sizes))
+    # free_backoff clears every object but its `target`; len(poses) names none of them.
+    back = free_backoff(start, direction, np.asarray(scene.pusher_size), poses, scene.sizes,
+                        len(poses), 0.0, 1e-3 * size)
+    if back > RETRY_SHIFT * size:
         return None
     return dc.replace(action, start=start - back * direction, distance=action.distance + back)
 
