@@ -118,16 +118,27 @@ def test_cli_exits_2_on_a_bad_rearrangement_scenario(tmp_path, capsys):
     assert "max_retries" in capsys.readouterr().err
 
 
-def _diagram(scenario_changes: dict | None = None):
+def _diagram(scenario_changes: dict | None = None, time_step: float | None = None):
     scenario = load_rearrangement_scenario(RUN_SCENARIO)
     for key, value in (scenario_changes or {}).items():
         setattr(scenario.execution, key, value)
+    if time_step is not None:
+        scenario.plant_config.time_step = time_step
     instance = make_instance(load_problem(scenario.problem))
     built = build_rearrangement_diagram(scenario, instance)
     simulator = Simulator(built.diagram)
     root = simulator.get_mutable_context()
     built.initialize(root)
     return scenario, instance, built, simulator, root
+
+
+def _started(scenario_changes: dict | None = None, time_step: float | None = None):
+    """_diagram, initialized: (instance, built, simulator, root, controller, its context)."""
+    _, instance, built, simulator, root = _diagram(scenario_changes, time_step)
+    simulator.Initialize()
+    controller = built.controller
+    return (instance, built, simulator, root, controller,
+            controller.GetMyMutableContextFromRoot(root))
 
 
 def _send_push(controller, context, start: np.ndarray) -> None:
@@ -143,10 +154,7 @@ def test_top_contact_is_sensed_and_the_push_retried_3mm_behind():
     """The fence is sent down onto the top of the red block (at x = -0.03, side 25.4 mm):
     the slide's deflection is sensed, and the push retried 3 mm further back each time until
     the fence clears the block's edge and the push goes through (thesis 3.6.3)."""
-    scenario, instance, built, simulator, root = _diagram({"max_retries": 5})
-    simulator.Initialize()
-    controller = built.controller
-    context = controller.GetMyMutableContextFromRoot(root)
+    instance, built, simulator, root, controller, context = _started({"max_retries": 5})
     block = instance.initial[0]
     start = np.array([block[0] - 0.004, block[1]])  # over the block's top, near its centre
     _send_push(controller, context, start)
@@ -162,10 +170,7 @@ def test_top_contact_is_sensed_and_the_push_retried_3mm_behind():
 
 
 def test_top_contact_gives_up_after_max_retries():
-    scenario, instance, built, simulator, root = _diagram({"max_retries": 1})
-    simulator.Initialize()
-    controller = built.controller
-    context = controller.GetMyMutableContextFromRoot(root)
+    instance, built, simulator, root, controller, context = _started({"max_retries": 1})
     block = instance.initial[0]
     start = np.array([block[0] + 0.006, block[1]])  # far from the edge it retreats to
     _send_push(controller, context, start)
@@ -324,10 +329,7 @@ def test_a_cloned_context_shares_the_controller_state_until_one_changes_it():
     """Drake clones abstract states at every event; ControllerState's deep copy is the state
     itself (it is immutable), so a clone costs nothing, and a change in one context (a new
     state set by an event) leaves the other context's state as it was."""
-    scenario, instance, built, simulator, root = _diagram()
-    simulator.Initialize()
-    controller = built.controller
-    context = controller.GetMyMutableContextFromRoot(root)
+    instance, built, simulator, root, controller, context = _started()
     block = instance.initial[0]
     _send_push(controller, context, np.array([block[0] - 0.05, block[1]]))
     before = controller.state(context)
@@ -355,10 +357,7 @@ def test_the_fence_lifts_at_the_lift_speed_and_comes_down_at_the_vertical_speed(
 
 
 def test_the_fence_holds_at_the_push_end_for_push_dwell_before_lifting():
-    scenario, instance, built, simulator, root = _diagram({"push_dwell": 0.3})
-    simulator.Initialize()
-    controller = built.controller
-    context = controller.GetMyMutableContextFromRoot(root)
+    instance, built, simulator, root, controller, context = _started({"push_dwell": 0.3})
     block = instance.initial[0]
     _send_push(controller, context, np.array([block[0] - 0.05, block[1]]))
     t = 0.0
@@ -383,18 +382,8 @@ def test_a_face_on_push_moves_the_block_as_box2d_predicts_at_a_10ms_plant_step(d
     a block's face moves it along the push about as far as Box2D predicts, without a
     sideways jump or a turn. At 20 ms the same 3 mm push moved
     it 5.4 mm along, 5 mm sideways and turned it 0.16 rad."""
-    scenario = load_rearrangement_scenario(RUN_SCENARIO)
-    scenario.plant_config.time_step = 0.01
-    scenario.execution.push_dwell = 0.1
-    scenario.execution.max_pushes = 1
-    instance = make_instance(load_problem(scenario.problem))
-    built = build_rearrangement_diagram(scenario, instance)
-    simulator = Simulator(built.diagram)
-    root = simulator.get_mutable_context()
-    built.initialize(root)
-    simulator.Initialize()
-    controller = built.controller
-    context = controller.GetMyMutableContextFromRoot(root)
+    instance, built, simulator, root, controller, context = _started(
+        {"push_dwell": 0.1, "max_pushes": 1}, time_step=0.01)
     block = instance.initial[0]
     d = np.array([math.cos(block[2]), math.sin(block[2])])
     start = block[:2] - (0.0127 + 0.0015 + 0.00025) * d  # fence 3 mm deep, block 25.4 mm
