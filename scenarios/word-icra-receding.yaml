@@ -21,6 +21,11 @@ execution:
   lift_speed: 0.25
   # Hold 0.1 s at the push's end: the fence finishes its travel before it lifts.
   push_dwell: 0.1
+  # Stop each push short by the median overshoot of the last 30 (measured from the poses
+  # after each push): without it the pushed block went 1.0 mm further than Box2D predicts
+  # (3 trials, 3,100 pushes; 0.9 mm for pushes under 3 mm, half of them), with it 0.2 mm
+  # (trial 0, first 150 pushes), against a 3 mm goal tolerance.
+  overshoot_window: 30
   # Never the binding limit within the 30 minutes.
   max_pushes: 2000
 # A 10 ms plant step instead of sorting-32.yaml's 20 ms: at 20 ms the fence's contact with

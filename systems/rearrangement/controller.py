@@ -38,6 +38,12 @@ log = logging.getLogger(__name__)
 TOUCH_MARGIN = 0.003
 # Knots of an approach motion from the start of its slow part to its end.
 DESCENT_KNOTS = 3
+# Overshoot samples (how much further than predicted a pushed block went, m) beyond this
+# magnitude are not the fence's overshoot but a push gone differently (a block caught, a
+# chain that slipped); the correction itself is kept within [0, MAX_OVERSHOOT].
+MAX_OVERSHOOT = 0.005
+# A push whose target the plan moves less than this along the push gives no sample, m.
+MIN_SAMPLED_PUSH = 0.0005
 
 
 @dc.dataclass(frozen=True)
@@ -127,6 +133,17 @@ class Push:
     distance: float
     target: int
     predicted_cost: float
+    # The target's centre when the push was planned (measured) and after it (predicted), m.
+    origin: np.ndarray | None = None
+    predicted: np.ndarray | None = None
+    # The fence stops this much short of `distance` (the measured overshoot, see
+    # PushExecution.overshoot_window), m.
+    shortened: float = 0.0
+
+    @property
+    def end(self) -> np.ndarray:
+        """Where the fence's centre stops."""
+        return self.start + (self.distance - self.shortened) * self.direction
 
 
 @dc.dataclass(frozen=True)
@@ -144,6 +161,7 @@ class PushRecord:
     retries: int  # top contacts on its way down
     executed: bool  # false if it was given up after max_retries top contacts
     plan_seconds: float  # wall time of planning
+    shortened: float = 0.0  # the fence stopped this much short of `distance` (overshoot)
 
 
 @dc.dataclass(frozen=True)
@@ -163,6 +181,10 @@ class ControllerState:
     # method "receding": the current ILS plan's steps after the push being executed, in
     # problem units, with their predicted states (the next plan's warm start).
     remainder: tuple[Step, ...] = ()
+    # The last executed push, until the poses after it are read (an overshoot sample).
+    last_push: Push | None = None
+    # How much further than predicted the pushed blocks went, m (the latest last).
+    overshoots: tuple[float, ...] = ()
 
     @property
     def pushes(self) -> int:
@@ -258,6 +280,8 @@ class PushRearrangementController(LeafSystem):
         if stale:
             log.warning("t = %.2f: planning from poses older than the last push", t)
             s = dc.replace(s, stale_plans=s.stale_plans + 1)
+        else:
+            s = self._sample_overshoot(s, poses)
         evaluation = self._instance.objective.evaluate(poses)
         if evaluation.success:
             return dc.replace(s, phase="done", reason="goal reached (measured)")
@@ -286,15 +310,46 @@ class PushRearrangementController(LeafSystem):
                                   reason=f"no useful push in {failed} plans")
             return dc.replace(s, planned=s.planned + 1, failed_plans=failed)
         a = step.action
-        push = Push(np.asarray(a.start) * self._unit, np.asarray(a.direction),
-                    a.distance * self._unit, a.target, step.evaluation.cost)
+        distance = a.distance * self._unit
+        push = Push(np.asarray(a.start) * self._unit, np.asarray(a.direction), distance,
+                    a.target, step.evaluation.cost, origin=poses[a.target, :2] * self._unit,
+                    predicted=step.state[a.target, :2] * self._unit,
+                    shortened=min(self.overshoot_correction(s), distance))
         record = PushRecord(t, a.target, tuple(push.start), tuple(push.direction),
                             push.distance, evaluation.cost, push.predicted_cost,
-                            int(np.sum(evaluation.at_goal)), 0, False, seconds)
+                            int(np.sum(evaluation.at_goal)), 0, False, seconds,
+                            push.shortened)
         log.debug("t = %.2f: push %d on block %d (cost %.4g -> %.4g predicted)", t,
                   s.planned, a.target, evaluation.cost, push.predicted_cost)
         return self.begin_push(dc.replace(s, planned=s.planned + 1, failed_plans=0,
                                           records=(*s.records, record)), push, t)
+
+    def overshoot_correction(self, s: ControllerState) -> float:
+        """How much short of its planned distance the fence stops, m: the median of the last
+        `overshoot_window` overshoot samples (0 if the window is 0 or empty)."""
+        window = self._execution.overshoot_window
+        if window == 0 or not s.overshoots:
+            return 0.0
+        return float(np.clip(np.median(s.overshoots[-window:]), 0.0, MAX_OVERSHOOT))
+
+    def _sample_overshoot(self, s: ControllerState, poses: np.ndarray) -> ControllerState:
+        """`s` with the last push's overshoot sample from the `poses` measured after it: how
+        much further along the push its target went than the plan predicted, plus what the
+        fence was shortened by (so a sample measures the fence's travel, not the correction)."""
+        push = s.last_push
+        if push is None:
+            return s
+        s = dc.replace(s, last_push=None)
+        if (self._execution.overshoot_window == 0 or push.predicted is None
+                or (push.predicted - push.origin) @ push.direction < MIN_SAMPLED_PUSH):
+            return s
+        measured = poses[push.target, :2] * self._unit
+        sample = float((measured - push.predicted) @ push.direction) + push.shortened
+        if abs(sample) > MAX_OVERSHOOT:
+            return s
+        window = self._execution.overshoot_window
+        return dc.replace(s, overshoots=(*s.overshoots[-(window - 1):], sample)
+                          if window > 1 else (sample,))
 
     def begin_push(self, s: ControllerState, push: Push, t: float) -> ControllerState:
         """State `s` changed to start executing `push` at time `t` from where the fence is
@@ -328,9 +383,7 @@ class PushRearrangementController(LeafSystem):
             return self._top_contact(s, t)
         if t < s.motion.end_time:
             return s
-        push = s.push
-        end = np.array([*(push.start + push.distance * push.direction), self._z_push,
-                        s.motion.end[3]])
+        end = np.array([*s.push.end, self._z_push, s.motion.end[3]])
         motion = extend(hold(s.motion.end, t), [end], self._speeds, push=True)
         return dc.replace(s, phase="push", motion=dwell(motion, self._execution.push_dwell))
 
@@ -346,9 +399,12 @@ class PushRearrangementController(LeafSystem):
                      s.push.target, s.retries + 1)
             return dc.replace(s, phase="wait", motion=lifted, push=None,
                               top_contacts=contacts)
-        push = dc.replace(s.push, start=s.push.start - e.retry_offset * s.push.direction)
+        # The same end: the push starts further back and is that much longer.
+        push = dc.replace(s.push, start=s.push.start - e.retry_offset * s.push.direction,
+                          distance=s.push.distance + e.retry_offset)
         records = (*s.records[:-1], dc.replace(s.records[-1], retries=s.retries + 1,
-                                               start=tuple(push.start)))
+                                               start=tuple(push.start),
+                                               distance=push.distance))
         return dc.replace(s, motion=self._approach_motion(lifted, push), push=push,
                           retries=s.retries + 1, top_contacts=contacts, records=records)
 
@@ -357,7 +413,7 @@ class PushRearrangementController(LeafSystem):
             return s
         records = (*s.records[:-1], dc.replace(s.records[-1], executed=True))
         return dc.replace(s, phase="wait", motion=self._lift(s.motion.end, t), push=None,
-                          records=records)
+                          records=records, last_push=s.push)
 
     def _lift(self, q: np.ndarray, t: float) -> Motion:
         """Straight up from `q` at time `t` to the travel height."""

@@ -5,7 +5,8 @@
         metrics.json      success, objects at goal (true and measured), pushes, top contacts,
                           simulated and wall time, planning time
         pushes.csv        every planned push: time, block, start, direction, distance,
-                          measured and predicted cost, retries, executed
+                          measured and predicted cost, retries, executed,
+                          planning seconds, overshoot correction
         arrangement.png   the initial and final true states, with the goals
         cost.png          the measured cost-to-goal over time
         replay.html       Meshcat's self-contained replay of the whole run
@@ -137,7 +138,7 @@ def _recover(built: RearrangementDiagram, simulator: Simulator, error: RuntimeEr
 def _write_pushes(path: Path, state: ControllerState) -> None:
     fields = ["time", "target", "start_x", "start_y", "direction_x", "direction_y",
               "distance", "measured_cost", "predicted_cost", "objects_at_goal", "retries",
-              "executed", "plan_seconds"]
+              "executed", "plan_seconds", "shortened"]
     with path.open("w", newline="") as f:
         writer = csv.writer(f)
         writer.writerow(fields)
@@ -146,7 +147,7 @@ def _write_pushes(path: Path, state: ControllerState) -> None:
                              *(f"{v:.4f}" for v in r.direction), f"{r.distance:.5f}",
                              f"{r.measured_cost:.6g}", f"{r.predicted_cost:.6g}",
                              r.objects_at_goal, r.retries, int(r.executed),
-                             f"{r.plan_seconds:.4f}"])
+                             f"{r.plan_seconds:.4f}", f"{r.shortened:.5f}"])
 
 
 def _metrics(scenario: RearrangementScenario, built: RearrangementDiagram, root,
@@ -174,6 +175,8 @@ def _metrics(scenario: RearrangementScenario, built: RearrangementDiagram, root,
         "given_up_pushes": sum(not r.executed for r in state.records),
         "top_contacts": state.top_contacts,
         "stale_plans": state.stale_plans,
+        # The fence's overshoot the controller measured (execution.overshoot_window), m.
+        "overshoot_correction": built.controller.overshoot_correction(state),
         "stop_reason": state.reason or "simulation_duration reached",
         "simulated_time": root.get_time(),
         "wall_time": wall,

@@ -98,6 +98,11 @@ class PushExecution:
     # finished the push on its way up: a 3 mm push moved a block 5.4 mm and 5 mm sideways.
     # 0 keeps the earlier behaviour (the Sorting-32 runs of the README).
     push_dwell: float = 0.0
+    # Pushes over which the controller measures its overshoot (how much further along the
+    # push than predicted its pushed block went, the fence's lag and the block's coasting);
+    # each push's fence stops the median of the last this many short of the plan's
+    # distance. 0: off (the fence travels the planned distance).
+    overshoot_window: int = 0
     # Slide deflection that counts as the fence standing on a block, m.
     top_contact_threshold: float = 0.0005
     # On top-contact the fence is put this far behind its pre-push pose and the push is
@@ -127,7 +132,7 @@ class PushExecution:
                   "travel_speed": POSITIVE, "vertical_speed": POSITIVE, "lift_speed": POSITIVE,
                   "touch_speed": POSITIVE,
                   "yaw_speed": POSITIVE, "clearance": NON_NEGATIVE, "dwell": NON_NEGATIVE,
-                  "push_dwell": NON_NEGATIVE,
+                  "push_dwell": NON_NEGATIVE, "overshoot_window": NON_NEGATIVE_INT,
                   "top_contact_threshold": POSITIVE, "retry_offset": NON_NEGATIVE,
                   "max_retries": NON_NEGATIVE_INT, "settle_time": NON_NEGATIVE,
                   "max_pose_age": NON_NEGATIVE, "max_pushes": COUNT, "max_failed_plans": COUNT,

@@ -17,6 +17,7 @@ from systems.cli import main
 from systems.errors import ScenarioError
 from systems.paths import SCENARIOS_DIR
 from systems.rearrangement.controller import (
+    ControllerState,
     Push,
     PushRecord,
     Speeds,
@@ -118,12 +119,15 @@ def test_cli_exits_2_on_a_bad_rearrangement_scenario(tmp_path, capsys):
     assert "max_retries" in capsys.readouterr().err
 
 
-def _diagram(scenario_changes: dict | None = None, time_step: float | None = None):
+def _diagram(scenario_changes: dict | None = None, time_step: float | None = None,
+             position_noise: float | None = None):
     scenario = load_rearrangement_scenario(RUN_SCENARIO)
     for key, value in (scenario_changes or {}).items():
         setattr(scenario.execution, key, value)
     if time_step is not None:
         scenario.plant_config.time_step = time_step
+    if position_noise is not None:
+        scenario.pose_source.position_noise = position_noise
     instance = make_instance(load_problem(scenario.problem))
     built = build_rearrangement_diagram(scenario, instance)
     simulator = Simulator(built.diagram)
@@ -132,9 +136,10 @@ def _diagram(scenario_changes: dict | None = None, time_step: float | None = Non
     return scenario, instance, built, simulator, root
 
 
-def _started(scenario_changes: dict | None = None, time_step: float | None = None):
+def _started(scenario_changes: dict | None = None, time_step: float | None = None,
+             position_noise: float | None = None):
     """_diagram, initialized: (instance, built, simulator, root, controller, its context)."""
-    _, instance, built, simulator, root = _diagram(scenario_changes, time_step)
+    _, instance, built, simulator, root = _diagram(scenario_changes, time_step, position_noise)
     simulator.Initialize()
     controller = built.controller
     return (instance, built, simulator, root, controller,
@@ -165,6 +170,8 @@ def test_top_contact_is_sensed_and_the_push_retried_3mm_behind():
     assert executed.retries == final.top_contacts
     assert executed.executed
     assert executed.start[0] == pytest.approx(start[0] - 0.003 * executed.retries)
+    # The same push end: each retry starts 3 mm further back and is 3 mm longer.
+    assert executed.distance == pytest.approx(0.03 + 0.003 * executed.retries)
     moved = built.station.true_block_poses(root)[0, 0] - block[0]
     assert moved > 0.005
 
@@ -323,6 +330,7 @@ def test_receding_scenario_loads():
     scenario = load_rearrangement_scenario(SCENARIOS_DIR / "word-icra-receding.yaml")
     assert scenario.execution.method == "receding"
     assert Path(scenario.problem).name == "word-icra.yaml"
+    assert scenario.execution.overshoot_window == 30
 
 
 def test_a_cloned_context_shares_the_controller_state_until_one_changes_it():
@@ -402,3 +410,77 @@ def test_a_face_on_push_moves_the_block_as_box2d_predicts_at_a_10ms_plant_step(d
     # friction is a viscous damping): the closed loop absorbs that, not a sideways jump.
     assert along == pytest.approx(predicted, abs=0.002)
     assert abs(sideways) < 0.0015 and abs(moved[2]) < 0.02
+
+
+def _face_on_push(instance, controller, context, poses: np.ndarray, distance: float,
+                  shortened: float = 0.0) -> Push:
+    """Makes `controller` push block 0 (`poses`: the blocks' poses) face-on along its x axis
+    by `distance` from 0.25 mm behind it, as if it had planned it; returns the push."""
+    block = poses[0]
+    d = np.array([math.cos(block[2]), math.sin(block[2])])
+    start = block[:2] - (0.0127 + 0.0015 + 0.00025) * d  # fence 3 mm deep, block 25.4 mm
+    box2d = Box2DPushSim(instance.sizes, tuple(instance.pusher_size))
+    box2d.set_state(poses)
+    predicted = box2d.push(start, d, distance).states[-1][0][:2]
+    push = Push(start, d, distance, 0, 0.0, origin=block[:2], predicted=predicted,
+                shortened=shortened)
+    record = PushRecord(0.0, 0, tuple(start), tuple(d), distance, 0.0, 0.0, 0, 0, False, 0.0,
+                        shortened)
+    s = controller.state(context)
+    state = dc.replace(s, records=(*s.records, record), planned=s.planned + 1)
+    context.get_mutable_abstract_state(0).set_value(
+        controller.begin_push(state, push, context.get_time()))
+    return push
+
+
+def test_the_controller_measures_its_overshoot_and_the_next_push_stops_short_by_it():
+    """In Drake (10 ms plant step) a face-on 10 mm push carries the block ~1 mm further than
+    Box2D predicts; the controller measures that from the poses after the push, and the next
+    push, shortened by it, lands within 0.3 mm of the prediction (pose noise off: one sample
+    is the whole window here; in a run the median of 30 noisy samples is)."""
+    instance, built, simulator, root, controller, context = _started(
+        {"push_dwell": 0.1, "max_pushes": 1, "overshoot_window": 5}, time_step=0.01,
+        position_noise=0.0)
+    errors = []
+    for _ in range(2):
+        push = _face_on_push(instance, controller, context,
+                             built.station.true_block_poses(root), 0.01,
+                             controller.overshoot_correction(controller.state(context)))
+        simulator.AdvanceTo(context.get_time() + 4.0)
+        assert controller.state(context).phase == "done"
+        moved = built.station.true_block_poses(root)[0][:2]
+        errors.append(float((moved - push.predicted) @ push.direction))
+    state = controller.state(context)
+    assert len(state.overshoots) == 2
+    assert state.overshoots[0] == pytest.approx(errors[0], abs=2e-4)
+    assert errors[0] > 0.0008  # Drake's block coasts further than Box2D's
+    assert state.records[1].shortened == pytest.approx(state.overshoots[0])
+    assert abs(errors[1]) < 0.0003
+
+
+def test_overshoot_samples_are_windowed_screened_and_their_median_clipped():
+    _, _, built, _, _ = _diagram({"overshoot_window": 3})
+    controller = built.controller
+    unit = controller._unit
+    d = np.array([0.0, 1.0])
+    push = Push(np.zeros(2), d, 0.02, 1, 0.0, origin=np.array([0.0, 0.01]),
+                predicted=np.array([0.0, 0.02]), shortened=0.0005)
+    state = ControllerState()
+    poses = np.zeros((2, 3))
+    for went in [0.0215, 0.0222, 0.0201, 0.0230, 0.0400]:  # the last: 20 mm off, screened
+        poses[1, :2] = [0.0004, went]
+        state = controller._sample_overshoot(dc.replace(state, last_push=push), poses / unit)
+        assert state.last_push is None
+    # Each sample: how much further than predicted, plus the 0.5 mm the fence was shortened.
+    assert state.overshoots == pytest.approx((0.0027, 0.0006, 0.0035))
+    assert controller.overshoot_correction(state) == pytest.approx(0.0027)
+    assert controller.overshoot_correction(dc.replace(state, overshoots=(-0.001,))) == 0.0
+    assert controller.overshoot_correction(ControllerState()) == 0.0
+    # A push whose target the plan barely moves gives no sample.
+    still = dc.replace(push, predicted=np.array([0.0, 0.0102]))
+    assert controller._sample_overshoot(ControllerState(last_push=still),
+                                        poses / unit).overshoots == ()
+    # Window 0: no samples, no correction.
+    off = _diagram()[2].controller
+    assert off._sample_overshoot(ControllerState(last_push=push), poses / unit).overshoots == ()
+    assert off.overshoot_correction(state) == 0.0
