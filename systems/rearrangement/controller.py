@@ -111,6 +111,22 @@ def hold(q: np.ndarray, t: float) -> Motion:
     return Motion(np.array([t]), np.array([q], dtype=float))
 
 
+def average_frames(frames: tuple[tuple[np.ndarray, np.ndarray], ...]) -> np.ndarray:
+    """(n, 3) poses: per block, the mean of its distinct measurements among `frames` (a
+    block whose packet was lost repeats its stamp and is counted once); a yaw is averaged as
+    offsets from the block's first measured yaw (its noise is far below pi)."""
+    stamps = np.array([f[0] for f in frames])  # (k, n)
+    poses = np.array([f[1] for f in frames])  # (k, n, 3)
+    new = np.ones(stamps.shape, dtype=bool)
+    new[1:] = stamps[1:] != stamps[:-1]
+    weights = new / new.sum(axis=0)
+    offsets = poses.copy()
+    offsets[..., 2] = np.remainder(poses[..., 2] - poses[0, :, 2] + np.pi, 2 * np.pi) - np.pi
+    mean = np.einsum("kn,knj->nj", weights, offsets)
+    mean[:, 2] += poses[0, :, 2]
+    return mean
+
+
 def planning_bounds(instance: Instance, margin: float) -> np.ndarray:
     """The in-bounds area the controller plans in: `instance.in_bounds` shrunk by `margin` on
     each side, but never so far that a goal's centre leaves the area the planner keeps object
@@ -185,6 +201,9 @@ class ControllerState:
     last_push: Push | None = None
     # How much further than predicted the pushed blocks went, m (the latest last).
     overshoots: tuple[float, ...] = ()
+    # Pose frames captured since the fence stopped (execution.pose_frames > 1): each the
+    # blocks' capture stamps (n,) and measured poses (n, 3) in problem units.
+    frames: tuple[tuple[np.ndarray, np.ndarray], ...] = ()
 
     @property
     def pushes(self) -> int:
@@ -266,17 +285,21 @@ class PushRearrangementController(LeafSystem):
 
     def _wait(self, context: Context, s: ControllerState, t: float) -> ControllerState:
         e = self._execution
+        s = self._collect_frame(context, s)
         settled = s.motion.end_time + e.settle_time
         if t < settled - 1e-9:
             return s
-        # Poses captured after the fence stopped; if packets are lost for longer than
-        # `max_pose_age`, the last poses received are used (and the plan counted as stale).
-        poses = self.measured_poses(context, since=s.motion.end_time)
-        stale = poses is None and t >= settled + e.max_pose_age
+        # Poses captured after the fence stopped (`pose_frames` of them averaged); if
+        # packets are lost for longer than `max_pose_age`, fewer frames, or failing those
+        # the last poses received, are used (the latter counted as a stale plan).
+        late = t >= settled + e.max_pose_age
+        poses = self._fresh_poses(context, s, late)
+        stale = poses is None and late
         if stale:
             poses = self.measured_poses(context)
         if poses is None:
             return s
+        s = dc.replace(s, frames=())
         if stale:
             log.warning("t = %.2f: planning from poses older than the last push", t)
             s = dc.replace(s, stale_plans=s.stale_plans + 1)
@@ -288,6 +311,32 @@ class PushRearrangementController(LeafSystem):
         if s.pushes >= self._execution.max_pushes:
             return dc.replace(s, phase="done", reason="max_pushes reached")
         return self._plan(s, t, poses, evaluation)
+
+    def _collect_frame(self, context: Context, s: ControllerState) -> ControllerState:
+        """`s` with the pose ports' current frame added to its frames if it is new and was
+        captured after the fence stopped (only with `pose_frames` > 1)."""
+        if self._execution.pose_frames == 1:
+            return s
+        measurements = [port.Eval(context) for port in self._pose_ports]
+        stamps = np.array([m.stamp for m in measurements])
+        if not np.all(stamps >= s.motion.end_time):  # NaN (no packet yet) fails too
+            return s
+        if s.frames and np.array_equal(stamps, s.frames[-1][0]):
+            return s
+        poses = np.array([planar_pose(m.pose) for m in measurements])
+        poses[:, :2] /= self._unit
+        return dc.replace(s, frames=(*s.frames, (stamps, poses)))
+
+    def _fresh_poses(self, context: Context, s: ControllerState, late: bool
+                     ) -> np.ndarray | None:
+        """The poses to plan from, captured after the fence stopped: the latest frame, or
+        the average of `pose_frames` frames (of fewer when `late`); None if there are none
+        yet."""
+        if self._execution.pose_frames == 1:
+            return self.measured_poses(context, since=s.motion.end_time)
+        if len(s.frames) >= self._execution.pose_frames or (late and s.frames):
+            return average_frames(s.frames)
+        return None
 
     def _plan(self, s: ControllerState, t: float, poses: np.ndarray, evaluation
               ) -> ControllerState:

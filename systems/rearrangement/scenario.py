@@ -112,6 +112,12 @@ class PushExecution:
     max_retries: int = 3
     # Wait after each push before poses are read again, s.
     settle_time: float = 0.2
+    # Pose frames (distinct captures after the fence stopped) averaged per block before
+    # each plan; 1: the latest frame alone. The simulated pose source's noise is drawn per
+    # frame, so N frames cut it by sqrt(N) (a camera's calibration bias would not average
+    # away); each frame beyond those captured during `settle_time` delays the plan by one
+    # frame period.
+    pose_frames: int = 1
     # How long after the settle time the controller waits for a pose of every block
     # captured after the push (lost packets) before it plans from the last poses it has, s.
     max_pose_age: float = 1.0
@@ -135,6 +141,7 @@ class PushExecution:
                   "push_dwell": NON_NEGATIVE, "overshoot_window": NON_NEGATIVE_INT,
                   "top_contact_threshold": POSITIVE, "retry_offset": NON_NEGATIVE,
                   "max_retries": NON_NEGATIVE_INT, "settle_time": NON_NEGATIVE,
+                  "pose_frames": COUNT,
                   "max_pose_age": NON_NEGATIVE, "max_pushes": COUNT, "max_failed_plans": COUNT,
                   "band_margin": NON_NEGATIVE, "control_period": POSITIVE}
 

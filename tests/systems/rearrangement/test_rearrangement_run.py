@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from pydrake.systems.analysis import Simulator
 
 from planning.rearrangement.box2d_sim import Box2DPushSim
@@ -21,6 +23,7 @@ from systems.rearrangement.controller import (
     Push,
     PushRecord,
     Speeds,
+    average_frames,
     extend,
     heading,
     hold,
@@ -484,3 +487,55 @@ def test_overshoot_samples_are_windowed_screened_and_their_median_clipped():
     off = _diagram()[2].controller
     assert off._sample_overshoot(ControllerState(last_push=push), poses / unit).overshoots == ()
     assert off.overshoot_correction(state) == 0.0
+
+
+@settings(max_examples=50, deadline=None)
+@given(st.integers(1, 4), st.lists(st.floats(-math.pi, math.pi), min_size=3, max_size=3),
+       st.floats(0.0, 0.01))
+def test_averaged_frames_cancel_offsets_that_sum_to_zero(blocks, yaws, jitter):
+    """Frames p + e and p - e average to p, a yaw modulo 2 pi (across the +-pi seam too);
+    a block whose packet was lost (its stamp repeated) is counted once."""
+    rng = np.random.default_rng(blocks)
+    true = np.column_stack([rng.uniform(-1, 1, (blocks, 2)), (yaws * 2)[:blocks]])
+    e = np.column_stack([rng.normal(0, 1e-3, (blocks, 2)), np.full(blocks, jitter)])
+    wrap = lambda p: np.column_stack([p[:, :2], np.angle(np.exp(1j * p[:, 2]))])  # noqa: E731
+    stamps = np.arange(blocks, dtype=float)
+    # Frame 3: block 0's packet is lost, so the port holds its frame-2 measurement.
+    frames = ((stamps, wrap(true + e)), (stamps + 1, wrap(true - e)),
+              (np.where(np.arange(blocks) == 0, stamps + 1, stamps + 2), wrap(true - e)))
+    mean = average_frames(frames[:2])
+    assert mean[:, :2] == pytest.approx(true[:, :2], abs=1e-12)
+    assert np.angle(np.exp(1j * (mean[:, 2] - true[:, 2]))) == pytest.approx(0, abs=1e-9)
+    # Frame 3: block 0 repeats frame 2 (counted once), the others are p - e once more.
+    mean = average_frames(frames)
+    assert mean[0, :2] == pytest.approx(true[0, :2], abs=1e-12)
+    assert mean[1:, :2] == pytest.approx((true - e / 3)[1:, :2], abs=1e-12)
+
+
+def test_the_controller_plans_from_the_average_of_pose_frames_captured_after_the_fence_stopped(
+        monkeypatch):
+    """pose_frames 6: the first plan waits for six distinct frames captured after the fence
+    stopped (at t = 0 here), and the averaged poses are closer to the true ones than one
+    frame's noise (0.5 mm)."""
+    instance, built, simulator, root, controller, context = _started({"pose_frames": 6})
+    returned = []
+    fresh = controller._fresh_poses
+
+    def spy(context, s, late):
+        poses = fresh(context, s, late)
+        if poses is not None:
+            returned.append((context.get_time(), s.frames, poses,
+                             built.station.true_block_poses(root)))
+        return poses
+
+    monkeypatch.setattr(controller, "_fresh_poses", spy)
+    simulator.AdvanceTo(0.6)
+    t, frames, poses, true = returned[0]
+    assert t >= 0.2 - 1e-9 and len(frames) == 6  # the settle time, and six frames
+    assert len({tuple(f[0]) for f in frames}) == 6 and all(np.all(f[0] >= 0) for f in frames)
+    assert poses == pytest.approx(average_frames(frames))
+    unit = controller._unit
+    error = np.linalg.norm(poses[:, :2] * unit - true[:, :2], axis=1)
+    single = np.linalg.norm(frames[-1][1][:, :2] * unit - true[:, :2], axis=1)
+    assert np.sqrt(np.mean(error ** 2)) < 0.0004 and np.mean(error) < np.mean(single)
+    assert controller.state(context).records[0].time == pytest.approx(t)
