@@ -26,6 +26,10 @@ execution:
   # (3 trials, 3,100 pushes; 0.9 mm for pushes under 3 mm, half of them), with it 0.2 mm
   # (trial 0, first 150 pushes), against a 3 mm goal tolerance.
   overshoot_window: 30
+  # Read the poses 0.1 s after the fence is up (sorting-32.yaml: 0.2 s): the blocks have
+  # stopped by then (0.1 s hold, then the lift; table damping stops a block in ~17 ms) and a
+  # frame captured after the lift arrives 67 ms after it (30 Hz, 50 ms latency).
+  settle_time: 0.1
   # Never the binding limit within the 30 minutes.
   max_pushes: 2000
 # A 10 ms plant step instead of sorting-32.yaml's 20 ms: at 20 ms the fence's contact with
