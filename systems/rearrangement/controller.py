@@ -9,7 +9,8 @@ abstract value, changed only in its periodic event) is a small state machine:
     approach lift, travel above the blocks, turn, go down behind the pre-push pose; a slide
              deflection on the way down is a top contact: lift, move `retry_offset` back
              along the push and try again (at most `max_retries` times)
-    push     move along the push direction for the planned distance, then lift -> wait
+    push     move along the push direction for the planned distance, less the overshoot
+             measured on the last pushes (`overshoot_window`), hold, then lift -> wait
     done     the goal is reached (as measured), or the run gave up (see `reason`)
 """
 
