@@ -104,6 +104,8 @@ def test_shipped_closed_loop_scenarios_load():
     ("problem: sorting-32\nexecution:\n  method: greedy\n", "execution.method"),
     ("problem: sorting-32\nexecution:\n  push_speed: 0\n", "execution.push_speed"),
     ("problem: sorting-32\nexecution:\n  push_sped: 0.1\n", "push_sped"),
+    ("problem: sorting-32\nexecution:\n  overshoot_window: -1\n", "execution.overshoot_window"),
+    ("problem: sorting-32\nexecution:\n  pose_frames: 0\n", "execution.pose_frames"),
     ("problem: sorting-32\npusher_driver: {force_limit: -1}\n", "pusher_driver.force_limit"),
     ("problem: sorting-32\npusher_driver: !SimGantryDriver {fence_mass: 0}\n",
      "pusher_driver.fence_mass"),
