@@ -398,19 +398,13 @@ def test_a_face_on_push_moves_the_block_as_box2d_predicts_at_a_10ms_plant_step(d
     instance, built, simulator, root, controller, context = _started(
         {"push_dwell": 0.1, "max_pushes": 1}, time_step=0.01)
     block = instance.initial[0]
-    d = np.array([math.cos(block[2]), math.sin(block[2])])
-    start = block[:2] - (0.0127 + 0.0015 + 0.00025) * d  # fence 3 mm deep, block 25.4 mm
-    push = Push(start, d, distance, 0, 0.0)
-    record = PushRecord(0.0, 0, tuple(start), tuple(d), distance, 0.0, 0.0, 0, 0, False, 0.0)
-    state = dc.replace(controller.state(context), records=(record,), planned=1)
-    context.get_mutable_abstract_state(0).set_value(controller.begin_push(state, push, 0.0))
+    push = _face_on_push(instance, controller, context, instance.initial, distance)
     simulator.AdvanceTo(4.0)
     assert controller.state(context).phase == "done"
     moved = built.station.true_block_poses(root)[0] - block
+    d = push.direction
     along, sideways = moved[:2] @ d, moved[:2] @ np.array([-d[1], d[0]])
-    box2d = Box2DPushSim(instance.sizes, tuple(instance.pusher_size))
-    box2d.set_state(instance.initial)
-    predicted = (box2d.push(start, d, distance).states[-1][0] - block)[:2] @ d
+    predicted = (push.predicted - block[:2]) @ d
     # Drake's block coasts ~1 mm further than Box2D's once the fence stops (its table
     # friction is a viscous damping): the closed loop absorbs that, not a sideways jump.
     assert along == pytest.approx(predicted, abs=0.002)
