@@ -277,12 +277,16 @@ class PushRearrangementController(LeafSystem):
                        ) -> np.ndarray | None:
         """(n, 3) measured block poses in problem units; None until every block has a
         measurement captured at `since` or later."""
+        stamps, poses = self._frame(context)
+        return poses if np.all(stamps >= since) else None  # NaN (no packet yet) fails too
+
+    def _frame(self, context: Context) -> tuple[np.ndarray, np.ndarray]:
+        """The pose ports' current values: capture stamps (n,), NaN before a block's first
+        packet, and poses (n, 3) in problem units."""
         measurements = [port.Eval(context) for port in self._pose_ports]
-        if not all(m.valid and m.stamp >= since for m in measurements):
-            return None
         poses = np.array([planar_pose(m.pose) for m in measurements])
         poses[:, :2] /= self._unit
-        return poses
+        return np.array([m.stamp for m in measurements]), poses
 
     def _wait(self, context: Context, s: ControllerState, t: float) -> ControllerState:
         e = self._execution
@@ -318,14 +322,11 @@ class PushRearrangementController(LeafSystem):
         captured after the fence stopped (only with `pose_frames` > 1)."""
         if self._execution.pose_frames == 1:
             return s
-        measurements = [port.Eval(context) for port in self._pose_ports]
-        stamps = np.array([m.stamp for m in measurements])
+        stamps, poses = self._frame(context)
         if not np.all(stamps >= s.motion.end_time):  # NaN (no packet yet) fails too
             return s
         if s.frames and np.array_equal(stamps, s.frames[-1][0]):
             return s
-        poses = np.array([planar_pose(m.pose) for m in measurements])
-        poses[:, :2] /= self._unit
         return dc.replace(s, frames=(*s.frames, (stamps, poses)))
 
     def _fresh_poses(self, context: Context, s: ControllerState, late: bool
