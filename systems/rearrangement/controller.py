@@ -376,12 +376,11 @@ class PushRearrangementController(LeafSystem):
                                           records=(*s.records, record)), push, t)
 
     def overshoot_correction(self, s: ControllerState) -> float:
-        """How much short of its planned distance the fence stops, m: the median of the last
-        `overshoot_window` overshoot samples (0 if the window is 0 or empty)."""
-        window = self._execution.overshoot_window
-        if window == 0 or not s.overshoots:
+        """How much short of its planned distance the fence stops, m: the median of the
+        overshoot samples (the last `overshoot_window`; 0 if the window is 0 or empty)."""
+        if self._execution.overshoot_window == 0 or not s.overshoots:
             return 0.0
-        return float(np.clip(np.median(s.overshoots[-window:]), 0.0, MAX_OVERSHOOT))
+        return float(np.clip(np.median(s.overshoots), 0.0, MAX_OVERSHOOT))
 
     def _sample_overshoot(self, s: ControllerState, poses: np.ndarray) -> ControllerState:
         """`s` with the last push's overshoot sample from the `poses` measured after it: how
@@ -398,9 +397,7 @@ class PushRearrangementController(LeafSystem):
         sample = float((measured - push.predicted) @ push.direction) + push.shortened
         if abs(sample) > MAX_OVERSHOOT:
             return s
-        window = self._execution.overshoot_window
-        return dc.replace(s, overshoots=(*s.overshoots[-(window - 1):], sample)
-                          if window > 1 else (sample,))
+        return dc.replace(s, overshoots=(*s.overshoots, sample)[-self._execution.overshoot_window:])
 
     def begin_push(self, s: ControllerState, push: Push, t: float) -> ControllerState:
         """State `s` changed to start executing `push` at time `t` from where the fence is
