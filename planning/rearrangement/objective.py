@@ -23,6 +23,10 @@ class Term:
     goals: np.ndarray  # (k, 3) goal poses
     weights: np.ndarray  # (3,) weights of x, y, theta
     tolerance: float  # an object is at its goal when its distance is at most this
+    # Added to the cost for each object farther than `tolerance` from its goal (0: the
+    # thesis' Dist(x)). Closed-loop execution only: it makes the planner count blocks at
+    # goal as well as distances (systems/rearrangement, execution.miss_penalty).
+    penalty: float = 0.0
 
 
 @dc.dataclass(frozen=True)
@@ -42,7 +46,8 @@ class Evaluation:
 
 @dc.dataclass(frozen=True)
 class Objective:
-    """Dist(x) = the sum of the terms' distances (eq. 3.4 sums assignment terms over classes)."""
+    """Dist(x) = the sum of the terms' distances (eq. 3.4 sums assignment terms over classes),
+    plus each term's `penalty` per object not at its goal (0 in the thesis)."""
 
     terms: tuple[Term, ...]
     symmetry: np.ndarray  # (n,) radial symmetries of the objects
@@ -51,7 +56,7 @@ class Objective:
         """Cost, per-object distances, goals and goal test of the state `poses` (n x 3)."""
         n = len(self.symmetry)
         distances, goals = np.zeros(n), np.zeros((n, 3))
-        tolerance = np.full(n, np.inf)
+        tolerance, penalty = np.full(n, np.inf), np.zeros(n)
         for term in self.terms:
             p, m = poses[term.objects], self.symmetry[term.objects]
             if term.kind == ASSIGNMENT:
@@ -62,7 +67,10 @@ class Objective:
                 goals[term.objects] = term.goals
             distances[term.objects] = d
             tolerance[term.objects] = term.tolerance
-        return Evaluation(float(distances.sum()), distances, goals, distances <= tolerance)
+            penalty[term.objects] = term.penalty
+        at_goal = distances <= tolerance
+        cost = float(distances.sum() + penalty[~at_goal].sum())
+        return Evaluation(cost, distances, goals, at_goal)
 
     def cost(self, poses: np.ndarray) -> float:
         """Dist(x) of one state."""
@@ -73,7 +81,8 @@ class Objective:
         one trajectory, identical objects keep the assignment that is optimal for its first
         state: that cost is exact at the first state and never below the exact one elsewhere,
         so a state chosen by it is never worse than the first. (An exact assignment per state
-        would cost one Jonker-Volgenant solve per recorded step.)"""
+        would cost one Jonker-Volgenant solve per recorded step.) A term's miss penalty is
+        counted under the same assignment; the rollout evaluates the chosen state exactly."""
         states = np.asarray(states)
         goals = self.evaluate(states[0]).goals
         total = np.zeros(len(states))
@@ -81,4 +90,6 @@ class Objective:
             d = weighted_distances(states[:, t.objects], goals[t.objects], t.weights,
                                    self.symmetry[t.objects])
             total += d.sum(axis=1)
+            if t.penalty:
+                total += t.penalty * np.count_nonzero(d > t.tolerance, axis=1)
         return total

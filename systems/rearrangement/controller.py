@@ -141,6 +141,16 @@ def planning_bounds(instance: Instance, margin: float) -> np.ndarray:
     return instance.in_bounds + np.array([np.maximum(low, 0.0), -np.maximum(high, 0.0)])
 
 
+def planning_instance(instance: Instance, in_bounds: np.ndarray, margin: float,
+                      penalty: float) -> Instance:
+    """The instance the controller plans with: `in_bounds` (planning_bounds), each goal
+    term's tolerance less `margin` (never below a tenth of it) and its miss `penalty`."""
+    terms = tuple(dc.replace(t, tolerance=max(t.tolerance - margin, 0.1 * t.tolerance),
+                             penalty=penalty) for t in instance.objective.terms)
+    objective = dc.replace(instance.objective, terms=terms)
+    return dc.replace(instance, in_bounds=in_bounds, objective=objective)
+
+
 @dc.dataclass(frozen=True)
 class Push:
     """One push in metres: the fence's centre moves from `start` along `direction`."""
@@ -172,9 +182,11 @@ class PushRecord:
     start: tuple[float, float]
     direction: tuple[float, float]
     distance: float
-    measured_cost: float  # cost-to-goal of the measured poses it was planned from
-    predicted_cost: float  # the planner's cost after the push
-    objects_at_goal: int  # measured, before the push
+    # The planner's cost-to-goal (with execution.miss_penalty, if set) of the measured
+    # poses it was planned from, and after the push as predicted.
+    measured_cost: float
+    predicted_cost: float
+    objects_at_goal: int  # measured, before the push, by the problem's tolerances
     retries: int  # top contacts on its way down
     executed: bool  # false if it was given up after max_retries top contacts
     plan_seconds: float  # wall time of planning
@@ -231,7 +243,9 @@ class PushRearrangementController(LeafSystem):
         if np.any(shrunk[1] <= shrunk[0]):
             raise ScenarioError(f"execution.band_margin {execution.band_margin} leaves no room "
                              "inside the out-of-bounds band")
-        self._instance = dc.replace(instance, in_bounds=shrunk)
+        self._goal = instance.objective
+        self._instance = planning_instance(instance, shrunk, execution.goal_margin / length_unit,
+                                           execution.miss_penalty / length_unit)
         self._execution = execution
         self._unit = length_unit
         self._sim = make_simulator(instance)  # scratch: set_state() resets it before each use
@@ -310,12 +324,13 @@ class PushRearrangementController(LeafSystem):
             s = dc.replace(s, stale_plans=s.stale_plans + 1)
         else:
             s = self._sample_overshoot(s, poses)
-        evaluation = self._instance.objective.evaluate(poses)
-        if evaluation.success:
+        at_goal = self._goal.evaluate(poses).at_goal
+        if np.all(at_goal):
             return dc.replace(s, phase="done", reason="goal reached (measured)")
+        evaluation = self._instance.objective.evaluate(poses)
         if s.pushes >= self._execution.max_pushes:
             return dc.replace(s, phase="done", reason="max_pushes reached")
-        return self._plan(s, t, poses, evaluation)
+        return self._plan(s, t, poses, evaluation, int(np.sum(at_goal)))
 
     def _collect_frame(self, context: Context, s: ControllerState) -> ControllerState:
         """`s` with the pose ports' current frame added to its frames if it is new and was
@@ -340,8 +355,8 @@ class PushRearrangementController(LeafSystem):
             return average_frames(s.frames)
         return None
 
-    def _plan(self, s: ControllerState, t: float, poses: np.ndarray, evaluation
-              ) -> ControllerState:
+    def _plan(self, s: ControllerState, t: float, poses: np.ndarray, evaluation,
+              at_goal: int) -> ControllerState:
         e = self._execution
         wall = time.perf_counter()
         if e.method == "receding":
@@ -368,7 +383,7 @@ class PushRearrangementController(LeafSystem):
                     shortened=min(self.overshoot_correction(s), distance))
         record = PushRecord(t, a.target, tuple(push.start), tuple(push.direction),
                             push.distance, evaluation.cost, push.predicted_cost,
-                            int(np.sum(evaluation.at_goal)), 0, False, seconds,
+                            at_goal, 0, False, seconds,
                             push.shortened)
         log.debug("t = %.2f: push %d on block %d (cost %.4g -> %.4g predicted)", t,
                   s.planned, a.target, evaluation.cost, push.predicted_cost)

@@ -3,7 +3,8 @@
     runs/<time>-<scenario>/
         scenario.yaml     the fully resolved scenario
         metrics.json      success, objects at goal (true and measured), pushes, top contacts,
-                          simulated and wall time, planning time
+                          simulated and wall time, planning time, final poses and
+                          distances to the goals
         pushes.csv        every planned push: time, block, start, direction, distance,
                           measured and predicted cost, retries, executed,
                           planning seconds, overshoot correction
@@ -182,4 +183,8 @@ def _metrics(scenario: RearrangementScenario, built: RearrangementDiagram, root,
         "wall_time": wall,
         "planning_wall_time": float(sum(r.plan_seconds for r in state.records)),
         "pose_source": {"packets": sent, "dropped": dropped},
+        # The true final poses (x, y, theta; m, rad) and each block's distance to its goal
+        # (the weighted distance of its goal term, m; at goal when at most its tolerance).
+        "final_poses": np.round(final, 6).tolist(),
+        "final_distances": np.round(true.distances, 6).tolist(),
     }

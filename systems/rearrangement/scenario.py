@@ -103,6 +103,15 @@ class PushExecution:
     # each push's fence stops the median of the last this many short of the plan's
     # distance. 0: off (the fence travels the planned distance).
     overshoot_window: int = 0
+    # The planner aims this much inside each goal tolerance (its goal test, and so which
+    # blocks it pushes, uses the tolerance less this); the run's goal test keeps the
+    # problem's, m. Pose noise and small pushes' scatter then leave a block it placed
+    # inside the problem's tolerance.
+    goal_margin: float = 0.0
+    # Added to the planner's cost for each block outside its (planning) tolerance, m: the
+    # planner then counts blocks at goal as well as their distances, so a push that knocks
+    # a placed block out costs this much more. 0: the thesis' Dist(x).
+    miss_penalty: float = 0.0
     # Slide deflection that counts as the fence standing on a block, m.
     top_contact_threshold: float = 0.0005
     # On top-contact the fence is put this far behind its pre-push pose and the push is
@@ -139,6 +148,7 @@ class PushExecution:
                   "touch_speed": POSITIVE,
                   "yaw_speed": POSITIVE, "clearance": NON_NEGATIVE, "dwell": NON_NEGATIVE,
                   "push_dwell": NON_NEGATIVE, "overshoot_window": NON_NEGATIVE_INT,
+                  "goal_margin": NON_NEGATIVE, "miss_penalty": NON_NEGATIVE,
                   "top_contact_threshold": POSITIVE, "retry_offset": NON_NEGATIVE,
                   "max_retries": NON_NEGATIVE_INT, "settle_time": NON_NEGATIVE,
                   "pose_frames": COUNT,

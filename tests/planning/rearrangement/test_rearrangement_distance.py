@@ -89,3 +89,26 @@ def test_objective_sums_terms_and_tests_tolerance(poses):
     assert math.isclose(ev.cost, np.hypot(*poses[0, :2]) + 0.05 * (n - 1), rel_tol=1e-6)
     assert ev.at_goal[1:].all()
     assert ev.at_goal[0] == (np.hypot(*poses[0, :2]) <= 1.0)
+
+
+@settings(max_examples=40, deadline=None)
+@given(poses_strategy, st.floats(0.0, 5.0))
+def test_miss_penalty_adds_its_value_per_object_outside_its_tolerance(poses, penalty):
+    # Oracle: the thesis' Dist(x) (penalty 0) plus the penalty times the objects whose
+    # distance is above the tolerance, for a state and along a trajectory (costs()).
+    poses = np.array(poses)
+    n = len(poses)
+    goals = np.zeros((n, 3))
+
+    def objective(p: float) -> Objective:
+        return Objective((Term("euclidean", np.arange(n), goals, np.array([1.0, 1, 0]), 1.0,
+                               penalty=p),), np.full(n, 4))
+
+    plain, shaped = objective(0.0).evaluate(poses), objective(penalty).evaluate(poses)
+    misses = int(np.sum(np.hypot(poses[:, 0], poses[:, 1]) > 1.0))
+    assert math.isclose(shaped.cost, plain.cost + penalty * misses, rel_tol=1e-9, abs_tol=1e-9)
+    assert np.array_equal(shaped.at_goal, plain.at_goal)
+    assert np.allclose(shaped.distances, plain.distances)
+    trajectory = np.stack([poses, poses * 0.5, poses * 2.0])
+    expected = [objective(penalty).evaluate(state).cost for state in trajectory]
+    assert np.allclose(objective(penalty).costs(trajectory), expected)

@@ -28,6 +28,7 @@ from systems.rearrangement.controller import (
     heading,
     hold,
     planning_bounds,
+    planning_instance,
 )
 from systems.rearrangement.diagram import build_rearrangement_diagram
 from systems.rearrangement.problem_files import load_problem
@@ -535,3 +536,54 @@ def test_the_controller_plans_from_the_average_of_pose_frames_captured_after_the
     single = np.linalg.norm(frames[-1][1][:, :2] * unit - true[:, :2], axis=1)
     assert np.sqrt(np.mean(error ** 2)) < 0.0004 and np.mean(error) < np.mean(single)
     assert controller.state(context).records[0].time == pytest.approx(t)
+
+
+def test_the_planning_instance_aims_inside_the_tolerance_and_charges_misses():
+    instance = make_instance(load_problem("word-icra"))
+    bounds = planning_bounds(instance, 0.01)
+    planned = planning_instance(instance, bounds, 0.001, 0.004)
+    assert planned.in_bounds == pytest.approx(bounds)
+    assert [t.tolerance for t in planned.objective.terms] == pytest.approx([0.002] * 4)
+    assert all(t.penalty == 0.004 for t in planned.objective.terms)
+    # Never below a tenth of the tolerance; the problem's objective is left as it was.
+    floor = planning_instance(instance, bounds, 1.0, 0.0)
+    assert [t.tolerance for t in floor.objective.terms] == pytest.approx([0.0003] * 4)
+    assert [t.tolerance for t in instance.objective.terms] == pytest.approx([0.003] * 4)
+    poses = instance.initial
+    misses = int(np.sum(~planned.objective.evaluate(poses).at_goal))
+    assert planned.objective.cost(poses) == pytest.approx(
+        instance.objective.cost(poses) + 0.004 * misses)
+
+
+def _one_block_files(tmp_path: Path, mover_x: float, execution: dict) -> Path:
+    """push_one_block with the mover at (mover_x, 0) (its goal: (0.03, 0), within 10 mm),
+    and its run scenario with `execution`, in tmp_path; returns the scenario's path."""
+    problem = (DATA / "push_one_block.yaml").read_text().replace(
+        "poses: [[-0.03, 0.0, 0.2]]", f"poses: [[{mover_x}, 0.0, 0.0]]")
+    (tmp_path / "push_one_block.yaml").write_text(problem)
+    lines = "".join(f"  {k}: {v}\n" for k, v in execution.items())
+    scenario = tmp_path / "run.yaml"
+    scenario.write_text("problem: push_one_block.yaml\nexecution:\n  method: egreedy\n"
+                        f"  max_pushes: 30\n{lines}simulation_duration: 20\n")
+    return scenario
+
+
+def test_goal_margin_changes_what_the_planner_pushes_not_when_the_run_is_done(tmp_path):
+    """The mover 8 mm from its goal is at goal by the problem's 10 mm (the run is done at
+    once, no push) though not by the planner's 10 - 8 = 2 mm. With the mover 60 mm off
+    (pose noise off), the first record counts blocks at goal by the problem's test and
+    cost by the planner's: the mover's distance plus the miss penalty."""
+    done = _one_block_files(tmp_path, 0.022, {"goal_margin": 0.008})
+    metrics = run_rearrangement(load_rearrangement_scenario(done), tmp_path, replay=False,
+                                progress=False).metrics
+    assert metrics["success"] and metrics["pushes"] == 0
+    assert metrics["stop_reason"] == "goal reached (measured)"
+    _, instance, built, simulator, root = _diagram(
+        {"goal_margin": 0.008, "miss_penalty": 0.05}, position_noise=0.0)
+    simulator.Initialize()
+    simulator.AdvanceTo(0.5)
+    record = built.controller.state(built.controller.GetMyContextFromRoot(root)).records[0]
+    true = built.station.true_block_poses(root)
+    assert record.objects_at_goal == 1  # the bystander, 0 mm from its goal
+    distance = float(np.hypot(*(true[0, :2] - [0.03, 0.0])))
+    assert record.measured_cost == pytest.approx(distance + 0.05, abs=1e-4)
