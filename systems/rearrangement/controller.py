@@ -37,7 +37,8 @@ log = logging.getLogger(__name__)
 
 # The fence passes the blocks' tops slowly from this far above them to this far below, m.
 TOUCH_MARGIN = 0.003
-# Knots of an approach motion from the start of its slow part to its end.
+# Knots of an approach motion from the start of its slow part (the fence TOUCH_MARGIN above
+# the blocks' tops) to its end; the slow part ends one knot before the end.
 DESCENT_KNOTS = 3
 # Overshoot samples (how much further than predicted a pushed block went, m) beyond this
 # magnitude are not the fence's overshoot but a push gone differently (a block caught, a
@@ -435,13 +436,16 @@ class PushRearrangementController(LeafSystem):
         motion = extend(motion, [touch[0]], self._speeds)
         motion = extend(motion, [touch[1]], dc.replace(self._speeds,
                                                        vertical=self._execution.touch_speed))
-        return extend(motion, [np.array([x, y, self._z_push, yaw])], self._speeds)
+        return extend(motion, [np.array([x, y, self._z_push, yaw])],
+                      dc.replace(self._speeds, vertical=self._execution.plunge_speed))
 
     def _approach(self, context: Context, s: ControllerState, t: float) -> ControllerState:
-        # The slide is watched from the slow part of the descent on (DESCENT_KNOTS before
-        # the end): the fast moves before it deflect it by the fence's inertia alone.
-        descending = len(s.motion.times) > DESCENT_KNOTS and t >= s.motion.times[-DESCENT_KNOTS]
-        if descending and (self._deflection.Eval(context)[0]
+        # The slide is watched only while the fence passes the blocks' tops slowly (a top
+        # contact can only happen there: below them it is beside the blocks): the fast moves
+        # before and after deflect it by the fence's inertia alone.
+        times = s.motion.times
+        passing = len(times) > DESCENT_KNOTS and times[-DESCENT_KNOTS] <= t <= times[-2]
+        if passing and (self._deflection.Eval(context)[0]
                            > self._execution.top_contact_threshold):
             return self._top_contact(s, t)
         if t < s.motion.end_time:

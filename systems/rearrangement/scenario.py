@@ -87,6 +87,10 @@ class PushExecution:
     # Speed of the fence passing the blocks' tops on its way down (where it may land on
     # one), m/s.
     touch_speed: float = 0.02
+    # Speed of the fence going down from below the blocks' tops to push height, m/s: the
+    # slide is watched only while the fence passes the tops (a top contact cannot happen
+    # below them), so this may be faster than the descent onto them.
+    plunge_speed: float = 0.1
     # Turning speed of the fence, rad/s.
     yaw_speed: float = 4.0
     # Clearance between the fence's bottom and the blocks' tops while travelling, m.
@@ -145,7 +149,7 @@ class PushExecution:
                   "receding_rule": one_of("next", "final"), "replan_time_limit": POSITIVE,
                   "min_push": NON_NEGATIVE, "seed": SEED, "push_speed": POSITIVE,
                   "travel_speed": POSITIVE, "vertical_speed": POSITIVE, "lift_speed": POSITIVE,
-                  "touch_speed": POSITIVE,
+                  "touch_speed": POSITIVE, "plunge_speed": POSITIVE,
                   "yaw_speed": POSITIVE, "clearance": NON_NEGATIVE, "dwell": NON_NEGATIVE,
                   "push_dwell": NON_NEGATIVE, "overshoot_window": NON_NEGATIVE_INT,
                   "goal_margin": NON_NEGATIVE, "miss_penalty": NON_NEGATIVE,

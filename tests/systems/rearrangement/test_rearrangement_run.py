@@ -161,11 +161,17 @@ def _send_push(controller, context, start: np.ndarray) -> None:
     context.get_mutable_abstract_state(0).set_value(controller.begin_push(state, push, 0.0))
 
 
-def test_top_contact_is_sensed_and_the_push_retried_3mm_behind():
+FAST_DESCENT = {"touch_speed": 0.03, "plunge_speed": 0.25, "dwell": 0.05}
+"""word-icra-receding.yaml's descent: faster past the blocks' tops and below them."""
+
+
+@pytest.mark.parametrize("speeds", [{}, FAST_DESCENT])
+def test_top_contact_is_sensed_and_the_push_retried_3mm_behind(speeds):
     """The fence is sent down onto the top of the red block (at x = -0.03, side 25.4 mm):
     the slide's deflection is sensed, and the push retried 3 mm further back each time until
     the fence clears the block's edge and the push goes through (thesis 3.6.3)."""
-    instance, built, simulator, root, controller, context = _started({"max_retries": 5})
+    instance, built, simulator, root, controller, context = _started(
+        {"max_retries": 5, "max_pushes": 1, **speeds})
     block = instance.initial[0]
     start = np.array([block[0] - 0.004, block[1]])  # over the block's top, near its centre
     _send_push(controller, context, start)
@@ -182,8 +188,10 @@ def test_top_contact_is_sensed_and_the_push_retried_3mm_behind():
     assert moved > 0.005
 
 
-def test_top_contact_gives_up_after_max_retries():
-    instance, built, simulator, root, controller, context = _started({"max_retries": 1})
+@pytest.mark.parametrize("speeds", [{}, FAST_DESCENT])
+def test_top_contact_gives_up_after_max_retries(speeds):
+    instance, built, simulator, root, controller, context = _started({"max_retries": 1,
+                                                                      **speeds})
     block = instance.initial[0]
     start = np.array([block[0] + 0.006, block[1]])  # far from the edge it retreats to
     _send_push(controller, context, start)
@@ -390,18 +398,22 @@ def test_the_fence_holds_at_the_push_end_for_push_dwell_before_lifting():
     assert t >= motion.end_time - 1e-9  # it lifted only after the hold
 
 
+@pytest.mark.parametrize("speeds", [{}, FAST_DESCENT])
 @pytest.mark.parametrize("distance", [0.003, 0.01])
-def test_a_face_on_push_moves_the_block_as_box2d_predicts_at_a_10ms_plant_step(distance):
+def test_a_face_on_push_moves_the_block_as_box2d_predicts_at_a_10ms_plant_step(distance,
+                                                                               speeds):
     """Word-IcRa's world (10 ms plant step, 0.1 s hold at the push's end): a push square to
     a block's face moves it along the push about as far as Box2D predicts, without a
     sideways jump or a turn. At 20 ms the same 3 mm push moved
-    it 5.4 mm along, 5 mm sideways and turned it 0.16 rad."""
+    it 5.4 mm along, 5 mm sideways and turned it 0.16 rad. The fast descent's braking
+    above the blocks' tops and its plunge below them read as no top contact."""
     instance, built, simulator, root, controller, context = _started(
-        {"push_dwell": 0.1, "max_pushes": 1}, time_step=0.01)
+        {"push_dwell": 0.1, "max_pushes": 1, **speeds}, time_step=0.01)
     block = instance.initial[0]
     push = _face_on_push(instance, controller, context, instance.initial, distance)
     simulator.AdvanceTo(4.0)
     assert controller.state(context).phase == "done"
+    assert controller.state(context).top_contacts == 0
     moved = built.station.true_block_poses(root)[0] - block
     d = push.direction
     along, sideways = moved[:2] @ d, moved[:2] @ np.array([-d[1], d[0]])
