@@ -218,6 +218,9 @@ class ControllerState:
     # Pose frames captured since the fence stopped (execution.pose_frames > 1): each the
     # blocks' capture stamps (n,) and measured poses (n, 3) in problem units.
     frames: tuple[tuple[np.ndarray, np.ndarray], ...] = ()
+    # The measured poses said every block is at goal; the average of
+    # execution.confirm_frames frames decides.
+    confirming: bool = False
 
     @property
     def pushes(self) -> int:
@@ -327,7 +330,10 @@ class PushRearrangementController(LeafSystem):
             s = self._sample_overshoot(s, poses)
         at_goal = self._goal.evaluate(poses).at_goal
         if np.all(at_goal):
+            if e.confirm_frames > 1 and not s.confirming and not stale:
+                return dc.replace(s, confirming=True)
             return dc.replace(s, phase="done", reason="goal reached (measured)")
+        s = dc.replace(s, confirming=False)
         evaluation = self._instance.objective.evaluate(poses)
         if s.pushes >= self._execution.max_pushes:
             return dc.replace(s, phase="done", reason="max_pushes reached")
@@ -335,8 +341,8 @@ class PushRearrangementController(LeafSystem):
 
     def _collect_frame(self, context: Context, s: ControllerState) -> ControllerState:
         """`s` with the pose ports' current frame added to its frames if it is new and was
-        captured after the fence stopped (only with `pose_frames` > 1)."""
-        if self._execution.pose_frames == 1:
+        captured after the fence stopped (only with `pose_frames` > 1, or confirming)."""
+        if self._execution.pose_frames == 1 and not s.confirming:
             return s
         stamps, poses = self._frame(context)
         if not np.all(stamps >= s.motion.end_time):  # NaN (no packet yet) fails too
@@ -348,11 +354,13 @@ class PushRearrangementController(LeafSystem):
     def _fresh_poses(self, context: Context, s: ControllerState, late: bool
                      ) -> np.ndarray | None:
         """The poses to plan from, captured after the fence stopped: the latest frame, or
-        the average of `pose_frames` frames (of fewer when `late`); None if there are none
-        yet."""
-        if self._execution.pose_frames == 1:
+        the average of `pose_frames` frames (`confirm_frames` when confirming; of fewer
+        when `late`); None if there are none yet."""
+        e = self._execution
+        needed = e.confirm_frames if s.confirming else e.pose_frames
+        if needed == 1:
             return self.measured_poses(context, since=s.motion.end_time)
-        if len(s.frames) >= self._execution.pose_frames or (late and s.frames):
+        if len(s.frames) >= needed or (late and s.frames):
             return average_frames(s.frames)
         return None
 

@@ -131,6 +131,10 @@ class PushExecution:
     # away); each frame beyond those captured during `settle_time` delays the plan by one
     # frame period.
     pose_frames: int = 1
+    # When the measured poses put every block at its goal, the run is done only if the
+    # average of this many frames (the one that said so and the next ones) does too;
+    # otherwise the controller plans from that average. 1: one frame decides.
+    confirm_frames: int = 1
     # How long after the settle time the controller waits for a pose of every block
     # captured after the push (lost packets) before it plans from the last poses it has, s.
     max_pose_age: float = 1.0
@@ -155,7 +159,7 @@ class PushExecution:
                   "goal_margin": NON_NEGATIVE, "miss_penalty": NON_NEGATIVE,
                   "top_contact_threshold": POSITIVE, "retry_offset": NON_NEGATIVE,
                   "max_retries": NON_NEGATIVE_INT, "settle_time": NON_NEGATIVE,
-                  "pose_frames": COUNT,
+                  "pose_frames": COUNT, "confirm_frames": COUNT,
                   "max_pose_age": NON_NEGATIVE, "max_pushes": COUNT, "max_failed_plans": COUNT,
                   "band_margin": NON_NEGATIVE, "control_period": POSITIVE}
 

@@ -599,3 +599,45 @@ def test_goal_margin_changes_what_the_planner_pushes_not_when_the_run_is_done(tm
     assert record.objects_at_goal == 1  # the bystander, 0 mm from its goal
     distance = float(np.hypot(*(true[0, :2] - [0.03, 0.0])))
     assert record.measured_cost == pytest.approx(distance + 0.05, abs=1e-4)
+
+
+def _done_time(scenario_path: Path, until: float = 3.0) -> tuple[float, ControllerState]:
+    """Runs `scenario_path` until its controller is done (or `until`): the time, the state."""
+    scenario = load_rearrangement_scenario(scenario_path)
+    instance = make_instance(load_problem(scenario.problem))
+    built = build_rearrangement_diagram(scenario, instance)
+    simulator = Simulator(built.diagram)
+    root = simulator.get_mutable_context()
+    built.initialize(root)
+    simulator.Initialize()
+    context = built.controller.GetMyContextFromRoot(root)
+    t = 0.0
+    while built.controller.state(context).phase != "done" and t < until:
+        t += 0.02
+        simulator.AdvanceTo(t)
+    return t, built.controller.state(context)
+
+
+def test_a_measured_goal_is_confirmed_by_the_average_of_confirm_frames(tmp_path):
+    """The mover 2 mm from its goal (tolerance 10 mm): one frame ends the run at the settle
+    time (0.2 s); with confirm_frames 10 the run ends once ten frames (30 Hz) agree."""
+    one, _ = _done_time(_one_block_files(tmp_path, 0.028, {}))
+    ten, state = _done_time(_one_block_files(tmp_path, 0.028, {"confirm_frames": 10}))
+    assert one == pytest.approx(0.2, abs=0.03)
+    assert 0.2 + 9 / 30 - 0.03 <= ten <= 0.2 + 12 / 30
+    assert state.reason == "goal reached (measured)" and not state.records
+
+
+def test_an_unconfirmed_goal_is_planned_from_the_average(tmp_path, monkeypatch):
+    """If the frames' average puts a block off its goal (here: every block shifted 20 mm
+    along x), the run goes on, planning from that average."""
+    import systems.rearrangement.controller as controller_module
+
+    average = controller_module.average_frames
+    monkeypatch.setattr(controller_module, "average_frames",
+                        lambda frames: average(frames) + [0.02, 0.0, 0.0])
+    t, state = _done_time(_one_block_files(tmp_path, 0.028, {"confirm_frames": 10}), 1.0)
+    assert state.phase != "done" and len(state.records) == 1
+    assert not state.confirming
+    # Both blocks shifted: the bystander 20 mm from its goal, the mover 18 mm.
+    assert state.records[0].measured_cost == pytest.approx(0.038, abs=0.002)
