@@ -37,7 +37,7 @@ epsilon-greedy, word-icra-receding runs the receding-horizon ILS executor."""
 THESIS = TABLE_3_4
 TRIAL_FIELDS = ("success", "objects_at_goal", "fraction_at_goal", "pushes", "top_contacts",
                 "given_up_pushes", "stop_reason", "simulated_time", "wall_time",
-                "planning_wall_time")
+                "planning_wall_time", "final_cost", "final_distances")
 
 
 def run_trial(name: str, trial: int, root: Path, interruption=None) -> dict:
