@@ -328,13 +328,15 @@ class PushRearrangementController(LeafSystem):
             s = dc.replace(s, stale_plans=s.stale_plans + 1)
         else:
             s = self._sample_overshoot(s, poses)
-        at_goal = self._goal.evaluate(poses).at_goal
-        if np.all(at_goal):
+        # Done when the planner's goal test (the tolerances less goal_margin) passes, on
+        # the average of confirm_frames frames.
+        evaluation = self._instance.objective.evaluate(poses)
+        if evaluation.success:
             if e.confirm_frames > 1 and not s.confirming and not stale:
                 return dc.replace(s, confirming=True)
             return dc.replace(s, phase="done", reason="goal reached (measured)")
         s = dc.replace(s, confirming=False)
-        evaluation = self._instance.objective.evaluate(poses)
+        at_goal = self._goal.evaluate(poses).at_goal
         if s.pushes >= self._execution.max_pushes:
             return dc.replace(s, phase="done", reason="max_pushes reached")
         return self._plan(s, t, poses, evaluation, int(np.sum(at_goal)))

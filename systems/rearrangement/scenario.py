@@ -107,10 +107,10 @@ class PushExecution:
     # each push's fence stops the median of the last this many short of the plan's
     # distance. 0: off (the fence travels the planned distance).
     overshoot_window: int = 0
-    # The planner aims this much inside each goal tolerance (its goal test, and so which
-    # blocks it pushes, uses the tolerance less this); the run's goal test keeps the
-    # problem's, m. Pose noise and small pushes' scatter then leave a block it placed
-    # inside the problem's tolerance.
+    # The controller aims this much inside each goal tolerance, m: the planner's goal test
+    # (and so which blocks it pushes) and the measured goal that ends the run use the
+    # tolerance less this, so that the pose source's noise does not end a run with a block
+    # just outside (the true poses are judged by the problem's tolerance).
     goal_margin: float = 0.0
     # Added to the planner's cost for each block outside its (planning) tolerance, m: the
     # planner then counts blocks at goal as well as their distances, so a push that knocks

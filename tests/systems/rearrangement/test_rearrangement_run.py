@@ -580,16 +580,20 @@ def _one_block_files(tmp_path: Path, mover_x: float, execution: dict) -> Path:
     return scenario
 
 
-def test_goal_margin_changes_what_the_planner_pushes_not_when_the_run_is_done(tmp_path):
-    """The mover 8 mm from its goal is at goal by the problem's 10 mm (the run is done at
-    once, no push) though not by the planner's 10 - 8 = 2 mm. With the mover 60 mm off
-    (pose noise off), the first record counts blocks at goal by the problem's test and
-    cost by the planner's: the mover's distance plus the miss penalty."""
-    done = _one_block_files(tmp_path, 0.022, {"goal_margin": 0.008})
-    metrics = run_rearrangement(load_rearrangement_scenario(done), tmp_path, replay=False,
-                                progress=False).metrics
-    assert metrics["success"] and metrics["pushes"] == 0
-    assert metrics["stop_reason"] == "goal reached (measured)"
+def test_goal_margin_moves_the_measured_goal_inside_the_problems_tolerance(tmp_path):
+    """The mover 8 mm from its goal is at goal by the problem's 10 mm: the run is done at
+    once, no push, without a margin; with goal_margin 8 mm (the controller's tolerance
+    2 mm) it is pushed in. With the mover 60 mm off (pose noise off), the first record
+    counts blocks at goal by the problem's test and cost by the planner's: the mover's
+    distance plus the miss penalty."""
+    for margin, pushed in [(0.0, False), (0.008, True)]:
+        scenario = _one_block_files(tmp_path, 0.022, {"goal_margin": margin})
+        metrics = run_rearrangement(load_rearrangement_scenario(scenario), tmp_path,
+                                    replay=False, progress=False).metrics
+        assert metrics["success"] and (metrics["pushes"] > 0) == pushed
+        assert metrics["stop_reason"] == "goal reached (measured)"
+        if pushed:
+            assert metrics["final_distances"][0] < 0.003
     _, instance, built, simulator, root = _diagram(
         {"goal_margin": 0.008, "miss_penalty": 0.05}, position_noise=0.0)
     simulator.Initialize()
