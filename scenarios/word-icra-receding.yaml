@@ -19,14 +19,6 @@ execution:
   travel_speed: 0.5
   yaw_speed: 6.0
   lift_speed: 0.25
-  # Past the blocks' tops at 30 mm/s (sorting-32.yaml: 20) and below them at 0.25 m/s
-  # (the slide is watched only while the fence passes the tops, where a top contact can
-  # happen); a 0.05 s pause above the pre-push pose (the gantry's lag after a 0.5 m/s move
-  # has decayed to ~0.5 mm when the fence reaches the tops, and to nothing before it
-  # passes them). Landing on a block top at 40 mm/s moved the block 1.5 mm, so not faster.
-  touch_speed: 0.03
-  plunge_speed: 0.25
-  dwell: 0.05
   # Hold 0.1 s at the push's end: the fence finishes its travel before it lifts.
   push_dwell: 0.1
   # Stop each push short by the median overshoot of the last 30 (measured from the poses
@@ -38,16 +30,6 @@ execution:
   # stopped by then (0.1 s hold, then the lift; table damping stops a block in ~17 ms) and a
   # frame captured after the lift arrives 67 ms after it (30 Hz, 50 ms latency).
   settle_time: 0.1
-  # The planner counts blocks at goal as well as their distances: 5 mm of cost for each
-  # block outside its 3 mm, so a plan that knocks a placed block out pays for it and one
-  # that brings a block in gains it (the thesis' Dist(x) has no such term).
-  miss_penalty: 0.005
-  # A measured goal ends the run only if the average of 10 frames (a third of a second)
-  # agrees, and the controller's goal is 0.5 mm inside the problem's 3 mm (the planner
-  # pushes blocks until they are within 2.5 mm): from a logged end-game state a run ended
-  # on 10 averaged frames with a block at 3.14 mm and three more at 2.88-2.95.
-  confirm_frames: 10
-  goal_margin: 0.0005
   # Never the binding limit within the 30 minutes.
   max_pushes: 2000
 # A 10 ms plant step instead of sorting-32.yaml's 20 ms: at 20 ms the fence's contact with
