@@ -130,8 +130,8 @@ def test_cli_exits_2_on_a_bad_rearrangement_scenario(tmp_path, capsys):
 
 
 def _diagram(scenario_changes: dict | None = None, time_step: float | None = None,
-             position_noise: float | None = None):
-    scenario = load_rearrangement_scenario(RUN_SCENARIO)
+             position_noise: float | None = None, path: Path = RUN_SCENARIO):
+    scenario = load_rearrangement_scenario(path)
     for key, value in (scenario_changes or {}).items():
         setattr(scenario.execution, key, value)
     if time_step is not None:
@@ -611,12 +611,7 @@ def test_goal_margin_moves_the_measured_goal_inside_the_problems_tolerance(tmp_p
 
 def _done_time(scenario_path: Path, until: float = 3.0) -> tuple[float, ControllerState]:
     """Runs `scenario_path` until its controller is done (or `until`): the time, the state."""
-    scenario = load_rearrangement_scenario(scenario_path)
-    instance = make_instance(load_problem(scenario.problem))
-    built = build_rearrangement_diagram(scenario, instance)
-    simulator = Simulator(built.diagram)
-    root = simulator.get_mutable_context()
-    built.initialize(root)
+    _, _, built, simulator, root = _diagram(path=scenario_path)
     simulator.Initialize()
     context = built.controller.GetMyContextFromRoot(root)
     t = 0.0
