@@ -248,8 +248,12 @@ class PushRearrangementController(LeafSystem):
             raise ScenarioError(f"execution.band_margin {execution.band_margin} leaves no room "
                              "inside the out-of-bounds band")
         self._goal = instance.objective
-        self._instance = planning_instance(instance, shrunk, execution.goal_margin / length_unit,
-                                           execution.miss_penalty / length_unit)
+        # The run ends on the tolerances less goal_margin; the planner aims aim_margin further.
+        self._finish = planning_instance(instance, shrunk, execution.goal_margin / length_unit,
+                                         0.0).objective
+        self._instance = planning_instance(
+            instance, shrunk, (execution.goal_margin + execution.aim_margin) / length_unit,
+            execution.miss_penalty / length_unit)
         self._execution = execution
         self._unit = length_unit
         self._sim = make_simulator(instance)  # scratch: set_state() resets it before each use
@@ -328,14 +332,14 @@ class PushRearrangementController(LeafSystem):
             s = dc.replace(s, stale_plans=s.stale_plans + 1)
         else:
             s = self._sample_overshoot(s, poses)
-        # Done when the planner's goal test (the tolerances less goal_margin) passes, on
-        # the average of confirm_frames frames.
-        evaluation = self._instance.objective.evaluate(poses)
-        if evaluation.success:
+        # Done when the tolerances less goal_margin hold, on the average of confirm_frames
+        # frames (the planner's own goal test is tighter by aim_margin).
+        if self._finish.evaluate(poses).success:
             if e.confirm_frames > 1 and not s.confirming and not stale:
                 return dc.replace(s, confirming=True)
             return dc.replace(s, phase="done", reason="goal reached (measured)")
         s = dc.replace(s, confirming=False)
+        evaluation = self._instance.objective.evaluate(poses)
         at_goal = self._goal.evaluate(poses).at_goal
         if s.pushes >= self._execution.max_pushes:
             return dc.replace(s, phase="done", reason="max_pushes reached")

@@ -112,6 +112,12 @@ class PushExecution:
     # tolerance less this, so that the pose source's noise does not end a run with a block
     # just outside (the true poses are judged by the problem's tolerance).
     goal_margin: float = 0.0
+    # The planner alone aims this much further inside each tolerance, m: while any block is
+    # out, blocks within the tolerance (less goal_margin) but not within this much less are
+    # still pushed towards their goals (a block that ends a push at 2.9 mm of a 3 mm
+    # tolerance is knocked out by the next push nearby); the run still ends when the
+    # measured poses are within the tolerance less goal_margin.
+    aim_margin: float = 0.0
     # Added to the planner's cost for each block outside its (planning) tolerance, m: the
     # planner then counts blocks at goal as well as their distances, so a push that knocks
     # a placed block out costs this much more. 0: the thesis' Dist(x).
@@ -156,7 +162,8 @@ class PushExecution:
                   "touch_speed": POSITIVE, "plunge_speed": POSITIVE,
                   "yaw_speed": POSITIVE, "clearance": NON_NEGATIVE, "dwell": NON_NEGATIVE,
                   "push_dwell": NON_NEGATIVE, "overshoot_window": NON_NEGATIVE_INT,
-                  "goal_margin": NON_NEGATIVE, "miss_penalty": NON_NEGATIVE,
+                  "goal_margin": NON_NEGATIVE, "aim_margin": NON_NEGATIVE,
+                  "miss_penalty": NON_NEGATIVE,
                   "top_contact_threshold": POSITIVE, "retry_offset": NON_NEGATIVE,
                   "max_retries": NON_NEGATIVE_INT, "settle_time": NON_NEGATIVE,
                   "pose_frames": COUNT, "confirm_frames": COUNT,

@@ -110,6 +110,7 @@ def test_shipped_closed_loop_scenarios_load():
     ("problem: sorting-32\nexecution:\n  confirm_frames: 0\n", "execution.confirm_frames"),
     ("problem: sorting-32\nexecution:\n  miss_penalty: -0.001\n", "execution.miss_penalty"),
     ("problem: sorting-32\nexecution:\n  goal_margin: -1\n", "execution.goal_margin"),
+    ("problem: sorting-32\nexecution:\n  aim_margin: -1\n", "execution.aim_margin"),
     ("problem: sorting-32\nexecution:\n  plunge_speed: 0\n", "execution.plunge_speed"),
     ("problem: sorting-32\npusher_driver: {force_limit: -1}\n", "pusher_driver.force_limit"),
     ("problem: sorting-32\npusher_driver: !SimGantryDriver {fence_mass: 0}\n",
@@ -571,11 +572,14 @@ def test_the_planning_instance_aims_inside_the_tolerance_and_charges_misses():
         instance.objective.cost(poses) + 0.004 * misses)
 
 
-def _one_block_files(tmp_path: Path, mover_x: float, execution: dict) -> Path:
-    """push_one_block with the mover at (mover_x, 0) (its goal: (0.03, 0), within 10 mm),
-    and its run scenario with `execution`, in tmp_path; returns the scenario's path."""
+def _one_block_files(tmp_path: Path, mover_x: float, execution: dict,
+                     bystander_y: float = 0.06) -> Path:
+    """push_one_block with the mover at (mover_x, 0) (its goal: (0.03, 0), within 10 mm) and
+    the bystander at (0, bystander_y) (its goal: (0, 0.06)), and its run scenario with
+    `execution`, in tmp_path; returns the scenario's path."""
     problem = (DATA / "push_one_block.yaml").read_text().replace(
-        "poses: [[-0.03, 0.0, 0.2]]", f"poses: [[{mover_x}, 0.0, 0.0]]")
+        "poses: [[-0.03, 0.0, 0.2]]", f"poses: [[{mover_x}, 0.0, 0.0]]").replace(
+        "poses: [[0.0, 0.06, 0.0]]", f"poses: [[0.0, {bystander_y}, 0.0]]")
     (tmp_path / "push_one_block.yaml").write_text(problem)
     lines = "".join(f"  {k}: {v}\n" for k, v in execution.items())
     scenario = tmp_path / "run.yaml"
@@ -607,6 +611,29 @@ def test_goal_margin_moves_the_measured_goal_inside_the_problems_tolerance(tmp_p
     assert record.objects_at_goal == 1  # the bystander, 0 mm from its goal
     distance = float(np.hypot(*(true[0, :2] - [0.03, 0.0])))
     assert record.measured_cost == pytest.approx(distance + 0.05, abs=1e-4)
+
+
+def test_aim_margin_tightens_the_planners_goal_but_not_the_runs_end(tmp_path):
+    """The mover 8 mm from its goal (tolerance 10 mm): with aim_margin 8 mm the run is still
+    done at once, no push (it ends on the tolerance). With the bystander 25 mm off as well
+    (pose noise off), the planner counts the mover as a miss too (its tolerance 2 mm): the
+    first record's cost holds two miss penalties, one without the aim margin."""
+    scenario = _one_block_files(tmp_path, 0.022, {"aim_margin": 0.008})
+    metrics = run_rearrangement(load_rearrangement_scenario(scenario), tmp_path,
+                                replay=False, progress=False).metrics
+    assert metrics["success"] and metrics["pushes"] == 0
+    for aim, misses in [(0.0, 1), (0.008, 2)]:
+        path = _one_block_files(tmp_path, 0.022, {"aim_margin": aim, "miss_penalty": 0.05},
+                                bystander_y=0.035)
+        _, _, built, simulator, root = _diagram(path=path, position_noise=0.0)
+        simulator.Initialize()
+        simulator.AdvanceTo(0.5)
+        context = built.controller.GetMyContextFromRoot(root)
+        record = built.controller.state(context).records[0]
+        true = built.station.true_block_poses(root)
+        distances = np.hypot(*(true[:, :2] - [[0.03, 0.0], [0.0, 0.06]]).T)
+        assert record.objects_at_goal == 1  # the mover, by the problem's 10 mm
+        assert record.measured_cost == pytest.approx(distances.sum() + 0.05 * misses, abs=1e-4)
 
 
 def _done_time(scenario_path: Path, until: float = 3.0) -> tuple[float, ControllerState]:
