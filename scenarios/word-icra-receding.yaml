@@ -19,6 +19,14 @@ execution:
   travel_speed: 0.5
   yaw_speed: 6.0
   lift_speed: 0.25
+  # Descend faster (session 10): 0.25 m/s from below the blocks' tops to push height (the
+  # slide is watched for top contacts only while the fence passes the tops), the tops
+  # passed at 30 mm/s instead of 20 (landing on a top at 40 mm/s moved a block 1.5 mm),
+  # a 0.05 s pause above the pre-push pose: ~25 % more pushes in 30 minutes, and 5 trials
+  # measured 93.1 % at goal, 2 of 5 solved, against 82.5 %, 0 of 5 without it (README).
+  plunge_speed: 0.25
+  touch_speed: 0.03
+  dwell: 0.05
   # Hold 0.1 s at the push's end: the fence finishes its travel before it lifts.
   push_dwell: 0.1
   # Stop each push short by the median overshoot of the last 30 (measured from the poses

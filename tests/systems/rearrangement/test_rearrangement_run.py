@@ -350,6 +350,7 @@ def test_receding_scenario_loads():
     assert scenario.execution.method == "receding"
     assert Path(scenario.problem).name == "word-icra.yaml"
     assert scenario.execution.overshoot_window == 30
+    assert {k: getattr(scenario.execution, k) for k in FAST_DESCENT} == FAST_DESCENT
 
 
 def test_a_cloned_context_shares_the_controller_state_until_one_changes_it():
