@@ -25,6 +25,7 @@ import numpy as np
 from benchmarks.thesis_numbers import TABLE_3_4
 from planning.rearrangement.instance import make_instance
 from planning.rearrangement.noisy_world import WorldNoise, run_receding_in_box2d
+from systems.errors import ScenarioError
 from systems.rearrangement.controller import planning_bounds, planning_instance
 from systems.rearrangement.problem_files import load_problem
 from systems.sweep import add_sweep_arguments, run_sweep
@@ -109,6 +110,10 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.trials < 1 or args.pushes < 1 or min(args.execution_noise) < 0:
         parser.error("--trials and --pushes must be positive, --execution-noise >= 0")
+    try:
+        load_problem(args.problem)
+    except ScenarioError as e:
+        parser.error(f"--problem: {e}")
     noises = [mm / 1000 for mm in args.execution_noise]
     tasks = [{"problem": args.problem, "trial": k, "execution_noise": e, "pushes": args.pushes}
              for e in noises for k in range(args.first_trial, args.first_trial + args.trials)]

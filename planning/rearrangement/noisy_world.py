@@ -40,7 +40,7 @@ class ClosedLoopTrace:
     cost: np.ndarray  # (pushes + 1,)
     at_goal: np.ndarray  # (pushes + 1,)
     predicted: np.ndarray  # (pushes,)
-    failed_plans: int  # plans that found no action that lowers the cost
+    failed_plans: int  # plans in a row at the end that found no action lowering the cost
 
     @property
     def pushes(self) -> int:
@@ -65,15 +65,13 @@ def run_receding_in_box2d(instance: Instance, planning: Instance, noise: WorldNo
     rng = np.random.default_rng([seed, 1])
     moved_tolerance = MOVED * float(np.max(instance.sizes))
     state = np.array(instance.initial, dtype=float)
-    states, predicted, failed, remainder = [state], [], 0, ()
-    for k in range(10 * max_pushes):
-        if len(predicted) >= max_pushes or failed >= max_failed_plans:
-            break
-        if instance.objective.evaluate(state).success:
-            break
+    states, evaluations = [state], [instance.objective.evaluate(state)]
+    predicted, failed, remainder, k = [], 0, (), 0
+    while (len(predicted) < max_pushes and failed < max_failed_plans
+           and not evaluations[-1].success):
         decision = receding_step(planning, measure(state, noise, rng), remainder,
                                  seed=[seed, k], time_limit=time_limit, rule=rule)
-        remainder = decision.remainder
+        remainder, k = decision.remainder, k + 1
         if decision.step is None:
             failed += 1
             continue
@@ -87,8 +85,8 @@ def run_receding_in_box2d(instance: Instance, planning: Instance, noise: WorldNo
             after[moved, :2] += rng.normal(0.0, noise.execution, (int(moved.sum()), 2))
         state = after
         states.append(state)
+        evaluations.append(instance.objective.evaluate(state))
         predicted.append(decision.step.evaluation.cost)
-    evaluations = [instance.objective.evaluate(s) for s in states]
     return ClosedLoopTrace(np.array(states), np.array([e.cost for e in evaluations]),
                            np.array([int(np.sum(e.at_goal)) for e in evaluations]),
                            np.array(predicted), failed)

@@ -87,7 +87,10 @@ def test_benchmark_rows_and_merge(tmp_path: Path, monkeypatch: pytest.MonkeyPatc
     assert rows[2] == {"problem": "word-icra", "execution_noise": 0.002, "kept": True}
 
 
-def test_benchmark_rejects_bad_arguments(tmp_path):
+@pytest.mark.parametrize("args", [["--pushes", "0"], ["--problem", "no-such-problem"]])
+def test_benchmark_rejects_bad_arguments_before_any_trial(tmp_path, capsys, args):
     with pytest.raises(SystemExit) as e:
-        bench.main(["--pushes", "0", "--results-dir", str(tmp_path)])
+        bench.main([*args, "--results-dir", str(tmp_path)])
     assert e.value.code == 2
+    assert args[0] in capsys.readouterr().err
+    assert not list(tmp_path.iterdir())  # no results written
