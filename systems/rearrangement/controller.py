@@ -221,6 +221,9 @@ class ControllerState:
     # The measured poses said every block is at goal; the average of
     # execution.confirm_frames frames decides.
     confirming: bool = False
+    # The measured poses (n, 3, problem units) of the controller's last decision: the
+    # poses it last planned from, or confirmed the goal on (None before the first).
+    decided_on: np.ndarray | None = None
 
     @property
     def pushes(self) -> int:
@@ -326,7 +329,7 @@ class PushRearrangementController(LeafSystem):
             poses = self.measured_poses(context)
         if poses is None:
             return s
-        s = dc.replace(s, frames=())
+        s = dc.replace(s, frames=(), decided_on=poses)
         if stale:
             log.warning("t = %.2f: planning from poses older than the last push", t)
             s = dc.replace(s, stale_plans=s.stale_plans + 1)

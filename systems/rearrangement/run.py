@@ -155,8 +155,9 @@ def _metrics(scenario: RearrangementScenario, built: RearrangementDiagram, root,
              state: ControllerState, final: np.ndarray, wall: float) -> dict:
     instance = built.instance
     true = instance.objective.evaluate(final)
-    controller_context = built.controller.GetMyContextFromRoot(root)
-    measured_poses = built.controller.measured_poses(controller_context)
+    # "measured": the poses the controller last decided on (the frame, or the average of
+    # frames, it planned from or ended the run on), not a later frame's fresh noise.
+    measured_poses = state.decided_on
     measured = (instance.objective.evaluate(measured_poses)
                 if measured_poses is not None else None)
     sent, dropped = built.station.pose_source.packet_counts(

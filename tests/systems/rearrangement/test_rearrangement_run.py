@@ -225,6 +225,8 @@ def test_closed_loop_run_reaches_the_goal_in_drake(closed_loop_run):
     metrics = closed_loop_run.metrics
     assert metrics["success"] and metrics["success_measured"]
     assert metrics["objects_at_goal"] == 2
+    # "Measured" is what the controller ended the run on (it said every block is at goal).
+    assert metrics["objects_at_goal_measured"] == 2
     assert 1 <= metrics["pushes"] <= 30
     assert metrics["stop_reason"] == "goal reached (measured)"
     folder = closed_loop_run.folder
