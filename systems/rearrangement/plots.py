@@ -59,3 +59,22 @@ def plot_cost(times: np.ndarray, measured: np.ndarray, predicted: np.ndarray,
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
+
+
+def plot_at_goal(times: np.ndarray, true_count: np.ndarray, push_times: np.ndarray,
+                 measured_count: np.ndarray, total: int, path: Path) -> None:
+    """Writes the blocks at goal against simulated time: true (sampled) and as the
+    controller measured them before each push."""
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.plot(times, true_count, "-", label="true")
+    ax.plot(push_times, measured_count, ".", ms=2, alpha=0.5,
+            label="measured, before each push")
+    ax.axhline(total, color="k", lw=0.8, ls=":")
+    ax.set_xlabel("simulated time (s)")
+    ax.set_ylabel("blocks at goal")
+    ax.set_ylim(0, total + 1)
+    ax.legend(loc="lower right")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)

@@ -10,6 +10,10 @@
                           planning seconds, overshoot correction
         arrangement.png   the initial and final true states, with the goals
         cost.png          the measured cost-to-goal over time
+        true_poses.npz    the true block poses every TRACE_PERIOD simulated s (and at the
+                          end): `times` (k,), `poses` (k, n, 3), `at_goal` (k, n)
+        at_goal.png       blocks at goal over time, true (from true_poses.npz) and as
+                          the controller measured them before each push
         replay.html       Meshcat's self-contained replay of the whole run
         run.log           the log of the run
 """
@@ -26,11 +30,12 @@ from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
 from planning.rearrangement.instance import make_instance
+from planning.rearrangement.objective import Objective
 from systems import run_folder
 from systems.interruption import Interruption
 from systems.rearrangement.controller import ControllerState
 from systems.rearrangement.diagram import RearrangementDiagram, build_rearrangement_diagram
-from systems.rearrangement.plots import plot_arrangement, plot_cost
+from systems.rearrangement.plots import plot_arrangement, plot_at_goal, plot_cost
 from systems.rearrangement.problem_files import load_problem
 from systems.rearrangement.scenario import RearrangementScenario
 from systems.run_folder import RunResult
@@ -43,6 +48,40 @@ CHUNK = 0.5
 SETTLE_TIME = 0.3
 # Failed contact solves the run recovers from (see `_recover`) before it gives up.
 MAX_RECOVERIES = 20
+# Simulated seconds between samples of the true block poses (true_poses.npz): a 30-minute
+# run then keeps 900 samples, ~0.7 MB for 32 blocks.
+TRACE_PERIOD = 2.0
+
+
+class TruePoseTrace:
+    """The true block poses sampled every `period` simulated seconds: what the controller
+    cannot see (it plans from measured poses), kept so that a run shows when blocks truly
+    reached or left their goals."""
+
+    def __init__(self, period: float = TRACE_PERIOD):
+        self.period = period
+        self.times: list[float] = []
+        self.poses: list[np.ndarray] = []
+
+    def sample(self, t: float, poses: np.ndarray, force: bool = False) -> None:
+        """Keeps `poses` at time `t` if `period` has passed since the last sample, or if
+        `force` (a sample at the last sample's time then replaces it)."""
+        last = self.times[-1] if self.times else -np.inf
+        pose = np.array(poses, dtype=np.float32)
+        if force and t <= last + 1e-9:
+            self.poses[-1] = pose
+        elif force or t >= last + self.period - 1e-9:
+            self.times.append(float(t))
+            self.poses.append(pose)
+
+    def write(self, path: Path, objective: Objective) -> np.ndarray:
+        """Writes times, poses and the per-block goal test to `path` (npz); returns the
+        number of blocks at goal per sample."""
+        poses = np.array(self.poses).reshape(len(self.times), -1, 3)
+        at_goal = np.array([objective.evaluate(p.astype(float)).at_goal for p in poses],
+                           dtype=bool).reshape(len(self.times), -1)
+        np.savez_compressed(path, times=np.array(self.times), poses=poses, at_goal=at_goal)
+        return at_goal.sum(axis=1)
 
 
 def run_rearrangement(scenario: RearrangementScenario, output_root: Path | str = "runs",
@@ -86,8 +125,11 @@ def _simulate(scenario: RearrangementScenario, built: RearrangementDiagram, fold
     simulator.Initialize()
     controller_context = built.controller.GetMyContextFromRoot(root)
     done_at: list[float] = []
+    trace = TruePoseTrace()
+    trace.sample(root.get_time(), built.station.true_block_poses(root))
 
     def on_chunk(t: float) -> str:
+        trace.sample(t, built.station.true_block_poses(root))
         state = built.controller.state(controller_context)
         if state.phase == "done" and not done_at:
             log.info("t = %.1f s: %s", t, state.reason)
@@ -102,12 +144,18 @@ def _simulate(scenario: RearrangementScenario, built: RearrangementDiagram, fold
     wall = time.perf_counter() - wall_start
     state = built.controller.state(controller_context)
     final = built.station.true_block_poses(root)
+    trace.sample(root.get_time(), final, force=True)
+    true_at_goal = trace.write(folder / "true_poses.npz", instance.objective)
     _write_pushes(folder / "pushes.csv", state)
     plot_arrangement(instance, instance.initial, final, folder / "arrangement.png")
     if state.records:
         plot_cost(np.array([r.time for r in state.records]),
                   np.array([r.measured_cost for r in state.records]),
                   np.array([r.predicted_cost for r in state.records]), folder / "cost.png")
+    plot_at_goal(np.array(trace.times), true_at_goal,
+                 np.array([r.time for r in state.records]),
+                 np.array([r.objects_at_goal for r in state.records]), instance.num_objects,
+                 folder / "at_goal.png")
     if meshcat is not None:
         run_folder.write_replay(meshcat, folder)
     metrics = _metrics(scenario, built, root, state, final, wall)

@@ -32,7 +32,7 @@ from systems.rearrangement.controller import (
 )
 from systems.rearrangement.diagram import build_rearrangement_diagram
 from systems.rearrangement.problem_files import load_problem
-from systems.rearrangement.run import run_rearrangement
+from systems.rearrangement.run import TRACE_PERIOD, TruePoseTrace, run_rearrangement
 from systems.rearrangement.scenario import load_rearrangement_scenario
 from systems.scenario_files import has_field
 from tests.replay import position_tracks
@@ -231,13 +231,33 @@ def test_closed_loop_run_reaches_the_goal_in_drake(closed_loop_run):
     assert metrics["stop_reason"] == "goal reached (measured)"
     folder = closed_loop_run.folder
     for name in ("scenario.yaml", "metrics.json", "pushes.csv", "arrangement.png",
-                 "cost.png", "replay.html", "run.log"):
+                 "cost.png", "true_poses.npz", "at_goal.png", "replay.html", "run.log"):
         assert (folder / name).is_file(), name
     assert json.loads((folder / "metrics.json").read_text()) == metrics
+    # The true-pose trace: every TRACE_PERIOD from the start, ending on the final poses.
+    trace = np.load(folder / "true_poses.npz")
+    times, poses, at_goal = trace["times"], trace["poses"], trace["at_goal"]
+    assert times[0] == 0.0 and times[-1] == pytest.approx(metrics["simulated_time"])
+    assert np.all(np.diff(times[:-1]) >= TRACE_PERIOD - 1e-9)
+    assert poses.shape == (len(times), 2, 3) and at_goal.shape == (len(times), 2)
+    assert poses[-1] == pytest.approx(np.array(metrics["final_poses"]), abs=1e-6)
+    assert int(at_goal[-1].sum()) == metrics["objects_at_goal"]
+    assert not at_goal[0].all()  # the run starts away from the goal
     rows = (folder / "pushes.csv").read_text().splitlines()
     assert len(rows) == 1 + metrics["planned_pushes"]
     again = load_rearrangement_scenario(folder / "scenario.yaml")  # the run can be redone
     assert again.problem == load_rearrangement_scenario(RUN_SCENARIO).problem
+
+
+def test_the_true_pose_trace_samples_every_period_and_keeps_the_last_pose():
+    trace = TruePoseTrace(period=2.0)
+    for k in range(11):  # every 0.5 s, as the run's chunks
+        trace.sample(0.5 * k, np.full((1, 3), float(k)))
+    assert trace.times == [0.0, 2.0, 4.0]
+    trace.sample(5.0, np.full((1, 3), 10.0), force=True)
+    trace.sample(5.0, np.full((1, 3), 11.0), force=True)  # the same time: replaced
+    assert trace.times == [0.0, 2.0, 4.0, 5.0]
+    assert [float(p[0, 0]) for p in trace.poses] == [0.0, 4.0, 8.0, 11.0]
 
 
 def test_closed_loop_replay_shows_the_block_moving(closed_loop_run):
