@@ -157,16 +157,18 @@ the current cost; "final", if the plan's predicted cost at its end is."""
 def receding_step(instance: Instance, poses: np.ndarray, remainder: tuple[Step, ...] = (),
                   seed: int | list[int] = 0, time_limit: float = 1.0,
                   sim: PushSimulator | None = None, attempts: int = 3, rule: str = "next",
-                  horizon: int = HORIZON, tolerance: float | None = None
-                  ) -> RecedingDecision:
+                  horizon: int = HORIZON, tolerance: float | None = None,
+                  fallback_rule: str | None = None) -> RecedingDecision:
     """The next action of the receding-horizon ILS executor from measured `poses` (module
     docstring), with `remainder` the previous plan's unexecuted steps (the first `horizon`
     of them re-simulated; the rest kept if the re-simulation tracks the plan within
     `tolerance`, default the smallest goal tolerance), `time_limit` CPU seconds of ILS per
     attempt, at most `attempts` plans, and `rule` (RULES) deciding whether the next action is
-    executed."""
-    if rule not in RULES:
-        raise ValueError(f"unknown rule '{rule}'; expected one of {RULES}")
+    executed; if no plan satisfies `rule`, the first that satisfies `fallback_rule` (if
+    given) is executed instead."""
+    for name in (rule, fallback_rule or rule):
+        if name not in RULES:
+            raise ValueError(f"unknown rule '{name}'; expected one of {RULES}")
     sim = sim or make_simulator(instance)
     rng = np.random.default_rng(seed)
     poses = np.asarray(poses, dtype=float)
@@ -177,15 +179,26 @@ def receding_step(instance: Instance, poses: np.ndarray, remainder: tuple[Step, 
         tolerance = min_goal_tolerance(instance)
     warm = warm_start(SearchContext(instance, sim, rng, math.inf), poses, evaluation,
                       tuple(remainder), horizon, tolerance)
+    fallback = None
     for attempt in range(attempts):
         kept = warm if attempt == 0 else []
         ctx = SearchContext(instance, sim, rng, PLANNING_CLOCK() + time_limit,
                             clock=PLANNING_CLOCK)
         steps = iterated_local_search(ctx, poses, kept).steps
-        if steps and steps[0 if rule == "next" else -1].evaluation.cost < evaluation.cost:
-            rest = tuple(steps[1:])
-            return RecedingDecision(steps[0], rest, steps[-1].evaluation.cost, len(kept))
-    return RecedingDecision(None, (), evaluation.cost, 0)
+        decision = RecedingDecision(steps[0], tuple(steps[1:]), steps[-1].evaluation.cost,
+                                    len(kept)) if steps else None
+        if decision and satisfies(steps, rule, evaluation.cost):
+            return decision
+        if (fallback is None and fallback_rule and decision
+                and satisfies(steps, fallback_rule, evaluation.cost)):
+            fallback = decision
+    return fallback or RecedingDecision(None, (), evaluation.cost, 0)
+
+
+def satisfies(steps: list[Step], rule: str, cost: float) -> bool:
+    """Whether a plan's next action may be executed under `rule` (RULES) from a state of
+    `cost`: "next", if the plan's cost after it is lower; "final", if its cost at its end is."""
+    return steps[0 if rule == "next" else -1].evaluation.cost < cost
 
 
 def min_goal_tolerance(instance: Instance) -> float:

@@ -152,6 +152,15 @@ def planning_instance(instance: Instance, in_bounds: np.ndarray, margin: float,
     return dc.replace(instance, in_bounds=in_bounds, objective=objective)
 
 
+def receding_rules(execution: PushExecution, at_goal: int) -> tuple[str, str | None]:
+    """The receding executor's rule and fallback rule with `at_goal` blocks measured at
+    goal: `receding_rule` alone, or, from `detours_until` blocks on (the late game), "next"
+    (no detours) falling back to `receding_rule`."""
+    if execution.detours_until and at_goal >= execution.detours_until:
+        return "next", execution.receding_rule
+    return execution.receding_rule, None
+
+
 @dc.dataclass(frozen=True)
 class Push:
     """One push in metres: the fence's centre moves from `start` along `direction`."""
@@ -378,9 +387,10 @@ class PushRearrangementController(LeafSystem):
         e = self._execution
         wall = time.perf_counter()
         if e.method == "receding":
+            rule, fallback = receding_rules(e, at_goal)
             decision = receding_step(self._instance, poses, s.remainder,
                                      seed=[e.seed, s.planned], time_limit=e.replan_time_limit,
-                                     sim=self._sim, rule=e.receding_rule)
+                                     sim=self._sim, rule=rule, fallback_rule=fallback)
             step, s = decision.step, dc.replace(s, remainder=decision.remainder)
         else:
             step = next_step(self._instance, poses, e.method or None, seed=[e.seed, s.planned],

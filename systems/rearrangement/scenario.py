@@ -70,6 +70,11 @@ class PushExecution:
     # receding: when the plan's next action is executed: "next", if the plan predicts a
     # lower cost right after it than now; "final", if it predicts a lower cost at its end.
     receding_rule: str = "next"
+    # receding: from this many blocks measured at goal on, the next action is executed only
+    # if it lowers the predicted cost by itself (the "next" rule: no detours, which in the
+    # late game lose more placed blocks than they gain, README), falling back to
+    # receding_rule if no plan starts so; 0: receding_rule throughout.
+    detours_until: int = 0
     # egreedy: pushes the planner steers to less than this distance are not executed (they
     # move a block less than the pose source's noise), m.
     min_push: float = 0.002
@@ -157,6 +162,7 @@ class PushExecution:
 
     __checks__ = {"method": one_of("", "ils", "egreedy", "receding"),
                   "receding_rule": one_of("next", "final"), "replan_time_limit": POSITIVE,
+                  "detours_until": NON_NEGATIVE_INT,
                   "min_push": NON_NEGATIVE, "seed": SEED, "push_speed": POSITIVE,
                   "travel_speed": POSITIVE, "vertical_speed": POSITIVE, "lift_speed": POSITIVE,
                   "touch_speed": POSITIVE, "plunge_speed": POSITIVE,

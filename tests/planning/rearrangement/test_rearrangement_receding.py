@@ -1,13 +1,15 @@
 """The receding-horizon ILS executor (planning/rearrangement/receding.py) and the
 epsilon-greedy policy's escape from a local minimum (search.egreedy_step)."""
 
+import dataclasses as dc
 import math
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
-from planning.rearrangement import search
+from planning.rearrangement import receding, search
 from planning.rearrangement.actions import Action, Scene
 from planning.rearrangement.box2d_sim import Box2DPushSim
 from planning.rearrangement.instance import make_instance
@@ -181,3 +183,34 @@ def test_the_plan_beyond_the_horizon_is_kept_only_while_the_world_tracks_it(tmp_
     turned[0, 2] -= 0.1  # 0.1 rad at the half diagonal (2.83): 0.28 units of arc
     assert tracks(instance, turned, state, 0.3) and not tracks(instance, turned, state, 0.25)
     assert not tracks(instance, moved, state, 0.5) and tracks(instance, state, state, 1e-9)
+
+
+def plan_of(costs: list[float]) -> list[SimpleNamespace]:
+    """A stand-in ILS plan whose steps have these predicted costs."""
+    return [SimpleNamespace(action=k, state=None, evaluation=SimpleNamespace(cost=c))
+            for k, c in enumerate(costs)]
+
+
+@pytest.mark.parametrize("plans, rule, fallback, expected", [
+    ([[2.0, 0.5]], "final", None, (0, 0.5)),  # a detour, then the goal: final executes it
+    ([[2.0, 0.5]] * 3, "next", None, None),  # ... next does not
+    ([[2.0, 0.5]] * 3, "next", "final", (0, 0.5)),  # ... unless it falls back to final
+    ([[2.0, 0.5], [0.9, 0.8]], "next", "final", (0, 0.8)),  # a plan that starts lower wins
+    ([[2.0, 1.5]] * 3, "next", "final", None),  # nothing lowers the cost
+])
+def test_the_rule_and_its_fallback_decide_which_plan_is_executed(tmp_path, monkeypatch, plans,
+                                                                  rule, fallback, expected):
+    # The measured state's cost is 1.0 (a stand-in objective); plans are the attempts' ILS.
+    instance = instance_of(tmp_path, THREE_BLOCKS)
+    attempts = iter(plans)
+    monkeypatch.setattr(receding, "iterated_local_search",
+                        lambda ctx, poses, kept: SimpleNamespace(steps=plan_of(next(attempts))))
+    objective = SimpleNamespace(evaluate=lambda poses: SimpleNamespace(cost=1.0, success=False),
+                                terms=instance.objective.terms)
+    instance = dc.replace(instance, objective=objective)
+    decision = receding_step(instance, instance.initial, seed=0, time_limit=0.01, rule=rule,
+                             fallback_rule=fallback, attempts=len(plans))
+    if expected is None:
+        assert decision.step is None and decision.predicted_final_cost == 1.0
+    else:
+        assert (decision.step.action, decision.predicted_final_cost) == expected

@@ -29,11 +29,12 @@ from systems.rearrangement.controller import (
     hold,
     planning_bounds,
     planning_instance,
+    receding_rules,
 )
 from systems.rearrangement.diagram import build_rearrangement_diagram
 from systems.rearrangement.problem_files import load_problem
 from systems.rearrangement.run import TRACE_PERIOD, TruePoseTrace, run_rearrangement
-from systems.rearrangement.scenario import load_rearrangement_scenario
+from systems.rearrangement.scenario import PushExecution, load_rearrangement_scenario
 from systems.scenario_files import has_field
 from tests.replay import position_tracks
 
@@ -694,3 +695,12 @@ def test_an_unconfirmed_goal_is_planned_from_the_average(tmp_path, monkeypatch):
     assert not state.confirming
     # Both blocks shifted: the bystander 20 mm from its goal, the mover 18 mm.
     assert state.records[0].measured_cost == pytest.approx(0.038, abs=0.002)
+
+
+def test_detours_until_switches_the_late_game_to_the_next_rule_with_a_fallback():
+    execution = PushExecution(method="receding", receding_rule="final")
+    assert receding_rules(execution, 31) == ("final", None)  # off by default
+    execution.detours_until = 28
+    assert receding_rules(execution, 27) == ("final", None)
+    assert receding_rules(execution, 28) == ("next", "final")
+    assert receding_rules(execution, 32) == ("next", "final")
