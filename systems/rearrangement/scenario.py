@@ -73,7 +73,8 @@ class PushExecution:
     # receding: from this many blocks measured at goal on, the next action is executed only
     # if it lowers the predicted cost by itself (the "next" rule: no detours, which in the
     # late game lose more placed blocks than they gain, README), falling back to
-    # receding_rule if no plan starts so; 0: receding_rule throughout.
+    # receding_rule if no plan starts so; 0: receding_rule throughout. Measured in end-game
+    # runs and not kept: without detours the late game stalls at 25-27 of 32 (README).
     detours_until: int = 0
     # egreedy: pushes the planner steers to less than this distance are not executed (they
     # move a block less than the pose source's noise), m.
