@@ -86,18 +86,21 @@ def resimulate(ctx: SearchContext, poses: np.ndarray, actions: tuple[Action, ...
                ) -> tuple[list[Step], int]:
     """The actions re-simulated one after another from `poses` (pre-push poses moved back
     where an object now overlaps them, free_start), dropping those whose pre-push pose is
-    still taken or that change nothing; also the number dropped."""
+    still taken or that change nothing (or are now shorter than ctx.min_distance); also the
+    number dropped."""
     steps: list[Step] = []
     scene, dropped = ctx.scene, 0
+    evaluation = ctx.instance.objective.evaluate(poses) if ctx.keep_placed else None
     for action in actions:
-        placed = free_start(scene, poses, action)
-        step = (rollout(ctx.sim, ctx.instance.objective, poses, placed, ctx.centre_bounds)
-                if placed is not None else None)
-        if step is None:
+        moved = free_start(scene, poses, action)
+        step = (rollout(ctx.sim, ctx.instance.objective, poses, moved, ctx.centre_bounds,
+                        ctx.placed(evaluation, action.target) if evaluation else None)
+                if moved is not None else None)
+        if step is None or step.action.distance < ctx.min_distance:
             dropped += 1
             continue
         steps.append(step)
-        poses = step.state
+        poses, evaluation = step.state, step.evaluation
     return steps, dropped
 
 
@@ -158,14 +161,18 @@ def receding_step(instance: Instance, poses: np.ndarray, remainder: tuple[Step, 
                   seed: int | list[int] = 0, time_limit: float = 1.0,
                   sim: PushSimulator | None = None, attempts: int = 3, rule: str = "next",
                   horizon: int = HORIZON, tolerance: float | None = None,
-                  fallback_rule: str | None = None) -> RecedingDecision:
+                  fallback_rule: str | None = None, keep_placed: float = 0.0,
+                  min_distance: float = 0.0, keep_clear: float = 0.0) -> RecedingDecision:
     """The next action of the receding-horizon ILS executor from measured `poses` (module
     docstring), with `remainder` the previous plan's unexecuted steps (the first `horizon`
     of them re-simulated; the rest kept if the re-simulation tracks the plan within
     `tolerance`, default the smallest goal tolerance), `time_limit` CPU seconds of ILS per
     attempt, at most `attempts` plans, and `rule` (RULES) deciding whether the next action is
     executed; if no plan satisfies `rule`, the first that satisfies `fallback_rule` (if
-    given) is executed instead."""
+    given) is executed instead. With `keep_placed` (SearchContext.keep_placed) the plans may
+    not move blocks at goal (nor, with `keep_clear`, push blocks against them); if none of
+    the `attempts` finds an action, one more plan may.
+    No plan has a push shorter than `min_distance` (SearchContext.min_distance)."""
     for name in (rule, fallback_rule or rule):
         if name not in RULES:
             raise ValueError(f"unknown rule '{name}'; expected one of {RULES}")
@@ -177,13 +184,15 @@ def receding_step(instance: Instance, poses: np.ndarray, remainder: tuple[Step, 
         return RecedingDecision(None, (), evaluation.cost, 0)
     if tolerance is None:
         tolerance = min_goal_tolerance(instance)
-    warm = warm_start(SearchContext(instance, sim, rng, math.inf), poses, evaluation,
-                      tuple(remainder), horizon, tolerance)
+    warm = warm_start(SearchContext(instance, sim, rng, math.inf, keep_placed=keep_placed,
+                                    min_distance=min_distance, keep_clear=keep_clear),
+                      poses, evaluation, tuple(remainder), horizon, tolerance)
     fallback = None
-    for attempt in range(attempts):
+    for attempt, keep in enumerate([keep_placed] * attempts + ([0.0] if keep_placed else [])):
         kept = warm if attempt == 0 else []
         ctx = SearchContext(instance, sim, rng, PLANNING_CLOCK() + time_limit,
-                            clock=PLANNING_CLOCK)
+                            clock=PLANNING_CLOCK, keep_placed=keep, min_distance=min_distance,
+                            keep_clear=keep_clear if keep else 0.0)
         steps = iterated_local_search(ctx, poses, kept).steps
         decision = RecedingDecision(steps[0], tuple(steps[1:]), steps[-1].evaluation.cost,
                                     len(kept)) if steps else None

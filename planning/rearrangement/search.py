@@ -24,7 +24,7 @@ from planning.rearrangement.actions import Scene, sample_action
 from planning.rearrangement.instance import Instance
 from planning.rearrangement.objective import Evaluation
 from planning.rearrangement.rollout import PushSimulator
-from planning.rearrangement.steering import Step, rollout
+from planning.rearrangement.steering import Placed, Step, rollout
 
 
 @dc.dataclass
@@ -38,6 +38,33 @@ class SearchContext:
     clock: Callable[[], float] = time.perf_counter
     # Polled with the deadline: returns True to end the search early (an interrupted run).
     should_stop: Callable[[], bool] = lambda: False
+    # Closed-loop execution only (0: off, the thesis): pushes may not move an object that is
+    # at its goal (other than their target) by more than this many object sides; a push is
+    # cut before it would (steering.Placed). Measured in Drake (README): Box2D itself
+    # predicted most of the moves that knocked placed blocks out in the late game, and each
+    # push that touches a block carries ~1 mm that Box2D does not predict.
+    keep_placed: float = 0.0
+    # With keep_placed: nor may a push bring a block it moves nearer than this to a block at
+    # its goal (object sides; steering.Placed). 0: off. A block pushed against a placed
+    # neighbour is jammed: the fence cannot get between them to push it back.
+    keep_clear: float = 0.0
+    # Closed-loop execution only (0: off, the thesis): a push whose pusher travels less than
+    # this (problem units), as steered, changes nothing. Measured in Drake (README): planned
+    # pushes under ~1.3 mm from the pose source's noisy poses moved their block in under a
+    # third of the cases (the fence stops ~1 mm short to cancel the longer pushes' coasting).
+    min_distance: float = 0.0
+
+    def placed(self, evaluation: Evaluation, target: int | None = None) -> Placed | None:
+        """The objects a push from a state of `evaluation` may not move (keep_placed): those
+        at goal but the push's `target`; None if keep_placed is off."""
+        if not self.keep_placed:
+            return None
+        mask = evaluation.at_goal.copy()
+        if target is not None:
+            mask[target] = False
+        sizes, side = self.instance.sizes, float(np.max(self.instance.sizes))
+        return Placed(mask, np.linalg.norm(sizes, axis=1) / 2, self.keep_placed * side,
+                      sizes / 2, self.keep_clear * side)
 
     @property
     def scene(self) -> Scene:
@@ -113,7 +140,7 @@ def policy_step(ctx: SearchContext, poses: np.ndarray, evaluation: Evaluation, e
     """pi_epsilon(x) (thesis 3.4.1): with probability epsilon a random action of length d_r,
     otherwise a greedy one of at most d_g stopped by the steering function, on an object not at
     its goal (`greedy` given: that kind). None when the sampled action does not change the
-    state."""
+    state (or is shorter than ctx.min_distance)."""
     free = np.flatnonzero(~evaluation.at_goal)
     if len(free) == 0:
         return None
@@ -126,7 +153,9 @@ def policy_step(ctx: SearchContext, poses: np.ndarray, evaluation: Evaluation, e
                            ctx.rng)
     if action is None:
         return None
-    return rollout(ctx.sim, ctx.instance.objective, poses, action, ctx.centre_bounds)
+    step = rollout(ctx.sim, ctx.instance.objective, poses, action, ctx.centre_bounds,
+                   ctx.placed(evaluation, target))
+    return step if step is None or step.action.distance >= ctx.min_distance else None
 
 
 def egreedy_step(ctx: SearchContext, poses: np.ndarray, evaluation: Evaluation,

@@ -53,13 +53,84 @@ def valid_prefix(result: PushResult, in_bounds: np.ndarray, slack: float | None 
     return PushResult(result.travels[:end], result.states[:end])
 
 
+def separations(a: np.ndarray, b: np.ndarray, half_a: np.ndarray, half_b: np.ndarray
+                ) -> np.ndarray:
+    """Gaps between rectangles: poses a (..., 3) and b (..., 3) with half sizes half_a and
+    half_b (..., 2), broadcast. The largest separation along the four edge normals (the
+    separating axis theorem): exact when a face meets a face or the rectangles overlap
+    (then negative), a lower bound on the distance otherwise."""
+    axes = []
+    for pose in (a, b):
+        c, s = np.cos(pose[..., 2]), np.sin(pose[..., 2])
+        axes += [np.stack([c, s], -1), np.stack([-s, c], -1)]
+    offset = b[..., :2] - a[..., :2]
+    best = None
+    for axis in axes:
+        reach = 0.0
+        for pose, half in ((a, half_a), (b, half_b)):
+            c, s = np.cos(pose[..., 2]), np.sin(pose[..., 2])
+            u, w = np.stack([c, s], -1), np.stack([-s, c], -1)
+            reach = reach + half[..., 0] * np.abs(np.sum(axis * u, -1)) \
+                + half[..., 1] * np.abs(np.sum(axis * w, -1))
+        gap = np.abs(np.sum(offset * axis, -1)) - reach
+        best = gap if best is None else np.maximum(best, gap)
+    return best
+
+
+@dc.dataclass(frozen=True)
+class Placed:
+    """Objects a push may not move (closed-loop execution only, beyond the thesis): the
+    push is cut before it moves one of them more than `tolerance`, as it is cut before an
+    object leaves the in-bounds area (3.6.1), and (with `clearance`) before it brings an
+    object it moves nearer than `clearance` to one of them, unless it was nearer already
+    (then it may not come nearer still)."""
+
+    mask: np.ndarray  # (n,) bool
+    reach: np.ndarray  # (n,) half diagonals, for turns as arc length
+    tolerance: float
+    halves: np.ndarray | None = None  # (n, 2) half sizes; needed with clearance
+    clearance: float = 0.0
+
+
+def undisturbed_prefix(result: PushResult, placed: Placed) -> PushResult:
+    """The recorded states of `result` before the first one that moves a placed object more
+    than its tolerance from its pose at the push's start (its centre's offset, or its turn
+    as arc length at its half diagonal), or, with a clearance, brings an object the push
+    moved nearer to a placed one than that (Placed)."""
+    states, mask = result.states, placed.mask
+    offset = np.linalg.norm(states[:, :, :2] - states[:1, :, :2], axis=-1)
+    arc = np.abs(states[:, :, 2] - states[:1, :, 2]) * placed.reach
+    moved = np.maximum(offset, arc) > placed.tolerance
+    ok = ~np.any(moved & mask, axis=1)
+    movers = np.flatnonzero(moved.any(axis=0) & ~mask)
+    if placed.clearance > 0 and len(movers):
+        ok &= _clear(states, movers, np.flatnonzero(mask), placed)
+    ok[0] = True
+    end = len(ok) if ok.all() else int(np.argmin(ok))
+    return PushResult(result.travels[:end], result.states[:end])
+
+
+def _clear(states: np.ndarray, movers: np.ndarray, fixed: np.ndarray, placed: Placed
+           ) -> np.ndarray:
+    """(k,) whether no mover is nearer to a fixed object than the clearance at each state
+    (or, if it started nearer, nearer than it started, less the tolerance)."""
+    a = states[:, movers][:, :, None, :]  # (k, m, 1, 3)
+    b = states[:, fixed][:, None, :, :]  # (k, 1, p, 3)
+    gaps = separations(a, b, placed.halves[movers][:, None, :], placed.halves[fixed][None])
+    limit = np.minimum(placed.clearance, gaps[0] - placed.tolerance)
+    return np.all(gaps >= limit, axis=(1, 2))
+
+
 def rollout(sim: PushSimulator, objective: Objective, poses: np.ndarray, action: Action,
-            in_bounds: np.ndarray) -> Step | None:
+            in_bounds: np.ndarray, placed: Placed | None = None) -> Step | None:
     """Runs `action` from `poses`: a greedy action up to the steering function's state, a
-    random one in full, both stopped before an object leaves `in_bounds`. None when the action
-    changes nothing (a greedy action that cannot reduce the cost stops at once)."""
+    random one in full, both stopped before an object leaves `in_bounds` (and before a
+    `placed` object moves). None when the action changes nothing (a greedy action that
+    cannot reduce the cost stops at once)."""
     sim.set_state(poses)
     result = valid_prefix(sim.push(action.start, action.direction, action.distance), in_bounds)
+    if placed is not None and placed.mask.any():
+        result = undisturbed_prefix(result, placed)
     k = steer(result, objective) if action.greedy else len(result.states) - 1
     if k == 0:
         return None

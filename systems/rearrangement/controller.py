@@ -270,6 +270,10 @@ class PushRearrangementController(LeafSystem):
         self._unit = length_unit
         self._sim = make_simulator(instance)  # scratch: set_state() resets it before each use
         self._z_push = block_height / 2
+        # execution.keep_placed and keep_clear in object sides (SearchContext).
+        side = length_unit * float(np.max(instance.sizes))
+        self._keep_placed = execution.keep_placed / side
+        self._keep_clear = execution.keep_clear / side
         self._z_travel = block_height + execution.clearance + fence_height / 2
         # The fence's centre heights between which it passes the blocks' tops slowly.
         top = block_height + fence_height / 2
@@ -390,7 +394,11 @@ class PushRearrangementController(LeafSystem):
             rule, fallback = receding_rules(e, at_goal)
             decision = receding_step(self._instance, poses, s.remainder,
                                      seed=[e.seed, s.planned], time_limit=e.replan_time_limit,
-                                     sim=self._sim, rule=rule, fallback_rule=fallback)
+                                     sim=self._sim, rule=rule, fallback_rule=fallback,
+                                     keep_placed=self._keep_placed if at_goal
+                                     >= e.keep_placed_from else 0.0,
+                                     min_distance=e.receding_min_push / self._unit,
+                                     keep_clear=self._keep_clear)
             step, s = decision.step, dc.replace(s, remainder=decision.remainder)
         else:
             step = next_step(self._instance, poses, e.method or None, seed=[e.seed, s.planned],

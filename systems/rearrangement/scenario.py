@@ -79,6 +79,10 @@ class PushExecution:
     # egreedy: pushes the planner steers to less than this distance are not executed (they
     # move a block less than the pose source's noise), m.
     min_push: float = 0.002
+    # receding: the plans hold no push shorter than this (the pusher's travel), m; 0: off.
+    # Planned from the pose source's noisy poses, pushes under ~1.3 mm moved their block in
+    # under a third of the cases in Drake (README).
+    receding_min_push: float = 0.0
     # Seed of the planner; push k plans with seed (seed, k).
     seed: int = 0
     # Speed of the fence during a push, m/s.
@@ -128,6 +132,19 @@ class PushExecution:
     # planner then counts blocks at goal as well as their distances, so a push that knocks
     # a placed block out costs this much more. 0: the thesis' Dist(x).
     miss_penalty: float = 0.0
+    # Receding executor only: its plans may not move a block that is at its goal (other
+    # than the push's target) by more than this, m; a planned push is cut before it would.
+    # If no plan of a decision finds an action that way, one more plan may move them.
+    # 0: off (the thesis' planner).
+    keep_placed: float = 0.0
+    # keep_placed applies from this many blocks measured at goal on (the late game); 0:
+    # throughout.
+    keep_placed_from: int = 0
+    # With keep_placed: nor may a planned push bring a block it moves nearer than this to a
+    # block at its goal (unless it was nearer already; then not nearer still), m: a block
+    # pressed against a placed neighbour cannot be pushed back (no room for the fence).
+    # 0: off.
+    keep_clear: float = 0.0
     # Slide deflection that counts as the fence standing on a block, m.
     top_contact_threshold: float = 0.0005
     # On top-contact the fence is put this far behind its pre-push pose and the push is
@@ -164,13 +181,16 @@ class PushExecution:
     __checks__ = {"method": one_of("", "ils", "egreedy", "receding"),
                   "receding_rule": one_of("next", "final"), "replan_time_limit": POSITIVE,
                   "detours_until": NON_NEGATIVE_INT,
-                  "min_push": NON_NEGATIVE, "seed": SEED, "push_speed": POSITIVE,
+                  "min_push": NON_NEGATIVE, "receding_min_push": NON_NEGATIVE,
+                  "seed": SEED, "push_speed": POSITIVE,
                   "travel_speed": POSITIVE, "vertical_speed": POSITIVE, "lift_speed": POSITIVE,
                   "touch_speed": POSITIVE, "plunge_speed": POSITIVE,
                   "yaw_speed": POSITIVE, "clearance": NON_NEGATIVE, "dwell": NON_NEGATIVE,
                   "push_dwell": NON_NEGATIVE, "overshoot_window": NON_NEGATIVE_INT,
                   "goal_margin": NON_NEGATIVE, "aim_margin": NON_NEGATIVE,
-                  "miss_penalty": NON_NEGATIVE,
+                  "miss_penalty": NON_NEGATIVE, "keep_placed": NON_NEGATIVE,
+                  "keep_placed_from": NON_NEGATIVE_INT,
+                  "keep_clear": NON_NEGATIVE,
                   "top_contact_threshold": POSITIVE, "retry_offset": NON_NEGATIVE,
                   "max_retries": NON_NEGATIVE_INT, "settle_time": NON_NEGATIVE,
                   "pose_frames": COUNT, "confirm_frames": COUNT,

@@ -14,6 +14,7 @@ from planning.rearrangement.actions import Action, Scene
 from planning.rearrangement.box2d_sim import Box2DPushSim
 from planning.rearrangement.instance import make_instance
 from planning.rearrangement.receding import receding_step, replay, start_is_free
+from planning.rearrangement.steering import separations
 from systems.rearrangement.problem_files import load_problem
 
 THREE_BLOCKS = """
@@ -214,3 +215,94 @@ def test_the_rule_and_its_fallback_decide_which_plan_is_executed(tmp_path, monke
         assert decision.step is None and decision.predicted_final_cost == 1.0
     else:
         assert (decision.step.action, decision.predicted_final_cost) == expected
+
+
+# A block at its goal right between another block and that one's goal.
+IN_THE_WAY = """
+name: in-the-way
+workspace: {size: [40, 40], margin: 2}
+objects:
+  - {name: mover, count: 1, poses: [[-8, 0, 0]]}
+  - {name: placed, count: 1, poses: [[0, 0, 0]]}
+goals:
+  - {kind: euclidean, object_class: mover, goals: [[8, 0, 0]], weights: [1, 1, 0],
+     tolerance: 0.5}
+  - {kind: euclidean, object_class: placed, goals: [[0, 0, 0]], weights: [1, 1, 0],
+     tolerance: 0.5}
+planner: {time_limit: 20}
+"""
+
+
+def placed_moves(instance, plan_steps, initial) -> list[float]:
+    """Per step, the largest move of a block that was at its goal before it (its target
+    excepted), measured on the plan's own predicted states."""
+    states = [initial] + [s.state for s in plan_steps]
+    before = [instance.objective.evaluate(initial)] + [s.evaluation for s in plan_steps]
+    out = []
+    for k, step in enumerate(plan_steps):
+        mask = before[k].at_goal.copy()
+        mask[step.action.target] = False
+        moved = np.linalg.norm(states[k + 1][:, :2] - states[k][:, :2], axis=1)
+        out.append(float(moved[mask].max(initial=0.0)))
+    return out
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_keep_placed_plans_go_around_a_placed_block(tmp_path, seed):
+    instance = instance_of(tmp_path, IN_THE_WAY)
+    sim = Box2DPushSim(instance.sizes, tuple(instance.pusher_size))
+    tolerance = 0.01 * 4.0
+    ctx = search.SearchContext(instance, sim, np.random.default_rng(seed), math.inf,
+                               keep_placed=0.01)
+    ctx.deadline = ctx.clock() + 4.0
+    plan = search.iterated_local_search(ctx, instance.initial)
+    assert plan.steps and plan.final.cost < plan.initial_evaluation.cost
+    assert max(placed_moves(instance, plan.steps, instance.initial)) <= tolerance + 1e-9
+    # The receding executor's next action keeps it too (its kept plans are cut the same way).
+    decision = receding_step(instance, instance.initial, seed=seed, time_limit=1.0, sim=sim,
+                             rule="final", keep_placed=0.01)
+    assert decision.step is not None
+    moved = execute(sim, instance.initial, decision.step.action)
+    assert np.linalg.norm(moved[1, :2] - instance.initial[1, :2]) <= tolerance + 1e-9
+
+
+def test_min_distance_keeps_short_pushes_out_of_the_plans(tmp_path):
+    # The mover 0.3 from its goal beyond tolerance 0.2: without a minimum, the plan's first
+    # push is a short nudge; with min_distance 1.5 no push of any plan is that short, and
+    # re-simulating a short action drops it.
+    instance = instance_of(tmp_path, IN_THE_WAY.replace("[[-8, 0, 0]]", "[[7.7, 0, 0]]")
+                           .replace("tolerance: 0.5}\n  - {kind", "tolerance: 0.2}\n  - {kind"))
+    sim = Box2DPushSim(instance.sizes, tuple(instance.pusher_size))
+    free = receding_step(instance, instance.initial, seed=0, time_limit=0.5, sim=sim)
+    assert free.step is not None and free.step.action.distance < 1.5
+    ctx = search.SearchContext(instance, sim, np.random.default_rng(0), math.inf,
+                               min_distance=1.5)
+    ctx.deadline = ctx.clock() + 1.0
+    plan = search.iterated_local_search(ctx, instance.initial)
+    assert all(s.action.distance >= 1.5 for s in plan.steps)
+    steps, dropped = receding.resimulate(ctx, instance.initial, (free.step.action,))
+    assert not steps and dropped == 1
+    kept = receding_step(instance, instance.initial, seed=0, time_limit=0.5, sim=sim,
+                         min_distance=1.5)
+    assert kept.step is None or kept.step.action.distance >= 1.5
+
+
+def test_keep_clear_plans_never_press_a_block_against_a_placed_one(tmp_path):
+    instance = instance_of(tmp_path, IN_THE_WAY)
+    sim = Box2DPushSim(instance.sizes, tuple(instance.pusher_size))
+    halves = instance.sizes / 2
+    for seed in (0, 1):
+        ctx = search.SearchContext(instance, sim, np.random.default_rng(seed), math.inf,
+                                   keep_placed=0.01, keep_clear=0.1)
+        ctx.deadline = ctx.clock() + 3.0
+        plan = search.iterated_local_search(ctx, instance.initial)
+        assert plan.steps and plan.final.cost < plan.initial_evaluation.cost
+        states = plan.states
+        before = [instance.objective.evaluate(instance.initial)]
+        before += [s.evaluation for s in plan.steps]
+        for k in range(len(plan.steps)):
+            if not before[k].at_goal[1]:
+                continue
+            gap = separations(states[k + 1][0], states[k + 1][1], halves[0], halves[1])
+            start = separations(states[k][0], states[k][1], halves[0], halves[1])
+            assert gap >= min(0.4, start - 0.04) - 1e-9

@@ -7,6 +7,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from planning.rearrangement import search
 from planning.rearrangement.actions import Action
@@ -15,7 +17,14 @@ from planning.rearrangement.instance import make_instance
 from planning.rearrangement.objective import Objective, Term
 from planning.rearrangement.planner import plan
 from planning.rearrangement.rollout import PushResult
-from planning.rearrangement.steering import rollout, steer, valid_prefix
+from planning.rearrangement.steering import (
+    Placed,
+    rollout,
+    separations,
+    steer,
+    undisturbed_prefix,
+    valid_prefix,
+)
 from systems.rearrangement.problem_files import load_problem
 
 TWO_BLOCKS = """
@@ -194,3 +203,84 @@ def test_objects_stay_inside_the_in_bounds_area_and_can_leave_a_corner(tmp_path:
         if s is not None:
             assert np.all(s.state[:, :2] >= ctx.centre_bounds[0] - 0.04)
             assert np.all(s.state[:, :2] <= ctx.centre_bounds[1] + 0.04)
+
+
+def _two_in_a_row() -> tuple[Box2DPushSim, Objective, np.ndarray, Action]:
+    """Block 0 pushed along +x into block 1, which sits at its goal 5 ahead."""
+    sim = Box2DPushSim(np.full((2, 2), 4.0), (0.5, 3.0))
+    poses = np.array([[0.0, 0.0, 0.0], [5.0, 0.0, 0.0]])
+    terms = (Term("euclidean", np.array([0]), np.array([[12.0, 0.0, 0.0]]),
+                  np.array([1.0, 1.0, 0.0]), 0.1),
+             Term("euclidean", np.array([1]), np.array([[5.0, 0.0, 0.0]]),
+                  np.array([1.0, 1.0, 0.0]), 0.1))
+    action = Action(np.array([-2.5, 0.0]), np.array([1.0, 0.0]), 10.0, False, 0)
+    return sim, Objective(terms, np.full(2, 4)), poses, action
+
+
+def test_a_push_is_cut_before_it_moves_a_placed_block():
+    sim, objective, poses, action = _two_in_a_row()
+    free = rollout(sim, objective, poses, action, BOUNDS)
+    assert free.state[1, 0] > 8.0  # Box2D: block 0 shoves block 1 on
+    placed = Placed(np.array([False, True]), np.full(2, np.sqrt(8.0)), 0.05)
+    kept = rollout(sim, objective, poses, action, BOUNDS, placed)
+    # Stopped where block 0 meets block 1 (1 apart): block 1 within the tolerance, block 0
+    # advanced by the gap, plus that tolerance and Box2D's contact slop (0.1 in all).
+    assert abs(kept.state[1, 0] - 5.0) <= 0.05 and abs(kept.state[1, 1]) <= 0.05
+    assert 0.5 < kept.state[0, 0] <= 1.1
+    assert kept.action.distance < action.distance
+    # Replaying the cut push reproduces its state (what the executor will send).
+    again = rollout(sim, objective, poses, kept.action, BOUNDS)
+    assert np.allclose(again.state, kept.state)
+
+
+def test_undisturbed_prefix_counts_turns_as_arc_length():
+    states = np.zeros((3, 1, 3))
+    states[:, 0, 2] = [0.0, 0.01, 0.05]
+    result = PushResult(np.arange(3.0), states)
+    for mask, kept in (([True], 2), ([False], 3)):
+        placed = Placed(np.array(mask), np.array([2.0]), 0.05)
+        assert len(undisturbed_prefix(result, placed).states) == kept
+
+
+
+def _corners(pose: np.ndarray, half: np.ndarray) -> np.ndarray:
+    c, s = np.cos(pose[2]), np.sin(pose[2])
+    u, w = np.array([c, s]), np.array([-s, c])
+    return np.array([pose[:2] + a * half[0] * u + b * half[1] * w
+                     for a, b in ((1, 1), (-1, 1), (-1, -1), (1, -1))])
+
+
+def _polygon_distance(p: np.ndarray, q: np.ndarray) -> float:
+    """Brute force: the least distance between the boundaries' densely sampled points."""
+    def dense(c):
+        return np.concatenate([np.linspace(c[i], c[(i + 1) % 4], 400) for i in range(4)])
+    a, b = dense(p), dense(q)
+    return float(np.min(np.linalg.norm(a[:, None] - b[None], axis=-1)))
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.floats(-0.5, 0.5), st.floats(-3.0, 3.0), st.floats(4.2, 8.0), st.floats(-0.2, 0.2))
+def test_separations_bound_the_distance_and_are_exact_face_to_face(tilt, slide, apart, turn):
+    half = np.array([2.0, 2.0])
+    a = np.array([0.0, 0.0, turn])
+    b = np.array([apart, slide, tilt])
+    gap = float(separations(a, b, half, half))
+    true = _polygon_distance(_corners(a, half), _corners(b, half))
+    assert gap <= true + 0.02
+    if tilt == turn == 0.0:
+        assert gap == pytest.approx(apart - 4.0)
+
+
+def test_keep_clear_stops_a_push_short_of_a_placed_block():
+    sim, objective, poses, action = _two_in_a_row()
+    halves = np.full((2, 2), 2.0)
+    placed = Placed(np.array([False, True]), np.full(2, np.sqrt(8.0)), 0.05, halves, 0.6)
+    kept = rollout(sim, objective, poses, action, BOUNDS, placed)
+    gap = float(separations(kept.state[0], kept.state[1], halves[0], halves[1]))
+    assert 0.6 - 1e-9 <= gap < 0.75 and np.allclose(kept.state[1], poses[1], atol=1e-3)
+    # A block that starts nearer than the clearance may not come nearer.
+    near = poses.copy()
+    near[0, 0] = 0.7
+    back = Action(np.array([near[0, 0] - 2.3, 0.0]), np.array([1.0, 0.0]), 2.0, False, 0)
+    step = rollout(sim, objective, near, back, BOUNDS, placed)
+    assert step is None or step.state[0, 0] <= near[0, 0] + 0.05

@@ -704,3 +704,35 @@ def test_detours_until_switches_the_late_game_to_the_next_rule_with_a_fallback()
     assert receding_rules(execution, 27) == ("final", None)
     assert receding_rules(execution, 28) == ("next", "final")
     assert receding_rules(execution, 32) == ("next", "final")
+
+
+def test_keep_placed_and_min_push_reach_the_receding_planner(tmp_path, monkeypatch):
+    """execution.keep_placed (m) is handed to receding_step in object sides and
+    receding_min_push (m) in problem units, and a plan the controller gets is executed."""
+    import systems.rearrangement.controller as controller_module
+
+    calls = []
+
+    def spy(*args, **kwargs):
+        calls.append((kwargs["keep_placed"], kwargs["min_distance"]))
+        return receding_module.receding_step(*args, **kwargs)
+
+    from planning.rearrangement import receding as receding_module
+    monkeypatch.setattr(controller_module, "receding_step", spy)
+    path = _one_block_files(tmp_path, -0.03, {"keep_placed": 0.0005,
+                                              "receding_min_push": 0.002})
+    path.write_text(path.read_text().replace("method: egreedy", "method: receding"))
+    _, instance, built, simulator, root = _diagram(path=path)
+    simulator.Initialize()
+    simulator.AdvanceTo(0.5)
+    assert calls and calls[0][0] == pytest.approx(0.0005 / float(np.max(instance.sizes)))
+    assert calls[0][1] == pytest.approx(0.002)  # push_one_block is in metres
+    # keep_placed_from: off until that many blocks are measured at goal (here 1 of 2 at most).
+    calls.clear()
+    text = path.read_text().replace("  keep_placed:", "  keep_placed_from: 2\n  keep_placed:")
+    path.write_text(text)
+    _, _, built, simulator, root = _diagram(path=path)
+    simulator.Initialize()
+    simulator.AdvanceTo(0.5)
+    assert calls and calls[0][0] == 0.0
+    assert built.controller.state(built.controller.GetMyContextFromRoot(root)).records
