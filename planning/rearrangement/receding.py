@@ -94,7 +94,7 @@ def resimulate(ctx: SearchContext, poses: np.ndarray, actions: tuple[Action, ...
     for action in actions:
         moved = free_start(scene, poses, action)
         step = (rollout(ctx.sim, ctx.instance.objective, poses, moved, ctx.centre_bounds,
-                        ctx.placed(evaluation, action.target) if evaluation else None)
+                        ctx.placed(evaluation, action.target) if evaluation is not None else None)
                 if moved is not None else None)
         if step is None or step.action.distance < ctx.min_distance:
             dropped += 1

@@ -50,8 +50,9 @@ class SearchContext:
     keep_clear: float = 0.0
     # Closed-loop execution only (0: off, the thesis): a push whose pusher travels less than
     # this (problem units), as steered, changes nothing. Measured in Drake (README): planned
-    # pushes under ~1.3 mm from the pose source's noisy poses moved their block in under a
-    # third of the cases (the fence stops ~1 mm short to cancel the longer pushes' coasting).
+    # from the pose source's noisy poses, a 0.6 mm push moved its block in 3-4 % of the
+    # cases, a 1-2 mm one in 38-51 % (the fence stops ~1 mm short to cancel the longer
+    # pushes' coasting).
     min_distance: float = 0.0
 
     def placed(self, evaluation: Evaluation, target: int | None = None) -> Placed | None:

@@ -80,8 +80,8 @@ class PushExecution:
     # move a block less than the pose source's noise), m.
     min_push: float = 0.002
     # receding: the plans hold no push shorter than this (the pusher's travel), m; 0: off.
-    # Planned from the pose source's noisy poses, pushes under ~1.3 mm moved their block in
-    # under a third of the cases in Drake (README).
+    # Planned from the pose source's noisy poses, a 0.6 mm push moved its block in 3-4 % of
+    # the cases in Drake, a 1-2 mm one in 38-51 % (README).
     receding_min_push: float = 0.0
     # Seed of the planner; push k plans with seed (seed, k).
     seed: int = 0
