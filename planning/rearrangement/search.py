@@ -65,7 +65,7 @@ class SearchContext:
             mask[target] = False
         sizes, side = self.instance.sizes, float(np.max(self.instance.sizes))
         return Placed(mask, np.linalg.norm(sizes, axis=1) / 2, self.keep_placed * side,
-                      sizes / 2, self.keep_clear * side)
+                      sizes, self.keep_clear * side)
 
     @property
     def scene(self) -> Scene:

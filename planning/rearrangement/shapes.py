@@ -45,3 +45,19 @@ def _sat_overlaps(pose: np.ndarray, size: np.ndarray, poses: np.ndarray, sizes: 
     pb = np.einsum("mkj,mij->mik", b, axes)
     separated = (pa.max(-1) < pb.min(-1)) | (pb.max(-1) < pa.min(-1))
     return ~np.any(separated, axis=1)
+
+
+def separations(a: np.ndarray, b: np.ndarray, sizes_a: np.ndarray, sizes_b: np.ndarray
+                ) -> np.ndarray:
+    """Gaps between rectangles with centre poses a and b (..., 3) and side lengths sizes_a
+    and sizes_b (..., 2), broadcast: the largest separation along the four edge normals
+    (the separating axis theorem). Exact when a face meets a face, negative when they
+    overlap, a lower bound on the distance otherwise."""
+    ca, cb = corners(a, sizes_a), corners(b, sizes_b)  # (..., 4, 2)
+    na, nb = np.broadcast_arrays(_axes(np.asarray(a, dtype=float)),
+                                 _axes(np.asarray(b, dtype=float)))
+    axes = np.concatenate([na, nb], axis=-2)  # (..., 4 axes, 2)
+    pa = np.einsum("...kj,...ij->...ik", ca, axes)  # (..., 4 axes, 4 corners)
+    pb = np.einsum("...kj,...ij->...ik", cb, axes)
+    gap = np.maximum(pb.min(-1) - pa.max(-1), pa.min(-1) - pb.max(-1))
+    return gap.max(-1)

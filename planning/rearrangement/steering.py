@@ -7,6 +7,7 @@ import numpy as np
 from planning.rearrangement.actions import Action
 from planning.rearrangement.objective import Evaluation, Objective
 from planning.rearrangement.rollout import PushResult, PushSimulator
+from planning.rearrangement.shapes import separations
 
 
 @dc.dataclass(frozen=True)
@@ -53,30 +54,6 @@ def valid_prefix(result: PushResult, in_bounds: np.ndarray, slack: float | None 
     return PushResult(result.travels[:end], result.states[:end])
 
 
-def separations(a: np.ndarray, b: np.ndarray, half_a: np.ndarray, half_b: np.ndarray
-                ) -> np.ndarray:
-    """Gaps between rectangles: poses a (..., 3) and b (..., 3) with half sizes half_a and
-    half_b (..., 2), broadcast. The largest separation along the four edge normals (the
-    separating axis theorem): exact when a face meets a face or the rectangles overlap
-    (then negative), a lower bound on the distance otherwise."""
-    axes = []
-    for pose in (a, b):
-        c, s = np.cos(pose[..., 2]), np.sin(pose[..., 2])
-        axes += [np.stack([c, s], -1), np.stack([-s, c], -1)]
-    offset = b[..., :2] - a[..., :2]
-    best = None
-    for axis in axes:
-        reach = 0.0
-        for pose, half in ((a, half_a), (b, half_b)):
-            c, s = np.cos(pose[..., 2]), np.sin(pose[..., 2])
-            u, w = np.stack([c, s], -1), np.stack([-s, c], -1)
-            reach = reach + half[..., 0] * np.abs(np.sum(axis * u, -1)) \
-                + half[..., 1] * np.abs(np.sum(axis * w, -1))
-        gap = np.abs(np.sum(offset * axis, -1)) - reach
-        best = gap if best is None else np.maximum(best, gap)
-    return best
-
-
 @dc.dataclass(frozen=True)
 class Placed:
     """Objects a push may not move (closed-loop execution only, beyond the thesis): the
@@ -88,7 +65,7 @@ class Placed:
     mask: np.ndarray  # (n,) bool
     reach: np.ndarray  # (n,) half diagonals, for turns as arc length
     tolerance: float
-    halves: np.ndarray | None = None  # (n, 2) half sizes; needed with clearance
+    sizes: np.ndarray | None = None  # (n, 2) side lengths; needed with clearance
     clearance: float = 0.0
 
 
@@ -116,7 +93,7 @@ def _clear(states: np.ndarray, movers: np.ndarray, fixed: np.ndarray, placed: Pl
     (or, if it started nearer, nearer than it started, less the tolerance)."""
     a = states[:, movers][:, :, None, :]  # (k, m, 1, 3)
     b = states[:, fixed][:, None, :, :]  # (k, 1, p, 3)
-    gaps = separations(a, b, placed.halves[movers][:, None, :], placed.halves[fixed][None])
+    gaps = separations(a, b, placed.sizes[movers][:, None, :], placed.sizes[fixed][None])
     limit = np.minimum(placed.clearance, gaps[0] - placed.tolerance)
     return np.all(gaps >= limit, axis=(1, 2))
 

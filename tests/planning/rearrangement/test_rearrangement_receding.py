@@ -14,7 +14,7 @@ from planning.rearrangement.actions import Action, Scene
 from planning.rearrangement.box2d_sim import Box2DPushSim
 from planning.rearrangement.instance import make_instance
 from planning.rearrangement.receding import receding_step, replay, start_is_free
-from planning.rearrangement.steering import separations
+from planning.rearrangement.shapes import separations
 from systems.rearrangement.problem_files import load_problem
 
 THREE_BLOCKS = """
@@ -290,7 +290,7 @@ def test_min_distance_keeps_short_pushes_out_of_the_plans(tmp_path):
 def test_keep_clear_plans_never_press_a_block_against_a_placed_one(tmp_path):
     instance = instance_of(tmp_path, IN_THE_WAY)
     sim = Box2DPushSim(instance.sizes, tuple(instance.pusher_size))
-    halves = instance.sizes / 2
+    sizes = instance.sizes
     for seed in (0, 1):
         ctx = search.SearchContext(instance, sim, np.random.default_rng(seed), math.inf,
                                    keep_placed=0.01, keep_clear=0.1)
@@ -303,6 +303,6 @@ def test_keep_clear_plans_never_press_a_block_against_a_placed_one(tmp_path):
         for k in range(len(plan.steps)):
             if not before[k].at_goal[1]:
                 continue
-            gap = separations(states[k + 1][0], states[k + 1][1], halves[0], halves[1])
-            start = separations(states[k][0], states[k][1], halves[0], halves[1])
+            gap = separations(states[k + 1][0], states[k + 1][1], sizes[0], sizes[1])
+            start = separations(states[k][0], states[k][1], sizes[0], sizes[1])
             assert gap >= min(0.4, start - 0.04) - 1e-9

@@ -17,10 +17,10 @@ from planning.rearrangement.instance import make_instance
 from planning.rearrangement.objective import Objective, Term
 from planning.rearrangement.planner import plan
 from planning.rearrangement.rollout import PushResult
+from planning.rearrangement.shapes import separations
 from planning.rearrangement.steering import (
     Placed,
     rollout,
-    separations,
     steer,
     undisturbed_prefix,
     valid_prefix,
@@ -261,10 +261,10 @@ def _polygon_distance(p: np.ndarray, q: np.ndarray) -> float:
 @settings(max_examples=40, deadline=None)
 @given(st.floats(-0.5, 0.5), st.floats(-3.0, 3.0), st.floats(4.2, 8.0), st.floats(-0.2, 0.2))
 def test_separations_bound_the_distance_and_are_exact_face_to_face(tilt, slide, apart, turn):
-    half = np.array([2.0, 2.0])
+    size, half = np.array([4.0, 4.0]), np.array([2.0, 2.0])
     a = np.array([0.0, 0.0, turn])
     b = np.array([apart, slide, tilt])
-    gap = float(separations(a, b, half, half))
+    gap = float(separations(a, b, size, size))
     true = _polygon_distance(_corners(a, half), _corners(b, half))
     assert gap <= true + 0.02
     if tilt == turn == 0.0:
@@ -273,10 +273,10 @@ def test_separations_bound_the_distance_and_are_exact_face_to_face(tilt, slide, 
 
 def test_keep_clear_stops_a_push_short_of_a_placed_block():
     sim, objective, poses, action = _two_in_a_row()
-    halves = np.full((2, 2), 2.0)
-    placed = Placed(np.array([False, True]), np.full(2, np.sqrt(8.0)), 0.05, halves, 0.6)
+    sizes = np.full((2, 2), 4.0)
+    placed = Placed(np.array([False, True]), np.full(2, np.sqrt(8.0)), 0.05, sizes, 0.6)
     kept = rollout(sim, objective, poses, action, BOUNDS, placed)
-    gap = float(separations(kept.state[0], kept.state[1], halves[0], halves[1]))
+    gap = float(separations(kept.state[0], kept.state[1], sizes[0], sizes[1]))
     assert 0.6 - 1e-9 <= gap < 0.75 and np.allclose(kept.state[1], poses[1], atol=1e-3)
     # A block that starts nearer than the clearance may not come nearer.
     near = poses.copy()
