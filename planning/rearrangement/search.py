@@ -64,8 +64,7 @@ class SearchContext:
         if target is not None:
             mask[target] = False
         sizes, side = self.instance.sizes, float(np.max(self.instance.sizes))
-        return Placed(mask, np.linalg.norm(sizes, axis=1) / 2, self.keep_placed * side,
-                      sizes, self.keep_clear * side)
+        return Placed(mask, sizes, self.keep_placed * side, self.keep_clear * side)
 
     @property
     def scene(self) -> Scene:

@@ -63,10 +63,14 @@ class Placed:
     (then it may not come nearer still)."""
 
     mask: np.ndarray  # (n,) bool
-    reach: np.ndarray  # (n,) half diagonals, for turns as arc length
+    sizes: np.ndarray  # (n, 2) side lengths of every object
     tolerance: float
-    sizes: np.ndarray | None = None  # (n, 2) side lengths; needed with clearance
     clearance: float = 0.0
+
+    @property
+    def reach(self) -> np.ndarray:
+        """(n,) half diagonals, at which turns are measured as arc length."""
+        return np.linalg.norm(self.sizes, axis=1) / 2
 
 
 def undisturbed_prefix(result: PushResult, placed: Placed) -> PushResult:

@@ -221,7 +221,7 @@ def test_a_push_is_cut_before_it_moves_a_placed_block():
     sim, objective, poses, action = _two_in_a_row()
     free = rollout(sim, objective, poses, action, BOUNDS)
     assert free.state[1, 0] > 8.0  # Box2D: block 0 shoves block 1 on
-    placed = Placed(np.array([False, True]), np.full(2, np.sqrt(8.0)), 0.05)
+    placed = Placed(np.array([False, True]), np.full((2, 2), 4.0), 0.05)
     kept = rollout(sim, objective, poses, action, BOUNDS, placed)
     # Stopped where block 0 meets block 1 (1 apart): block 1 within the tolerance, block 0
     # advanced by the gap, plus that tolerance and Box2D's contact slop (0.1 in all).
@@ -238,7 +238,7 @@ def test_undisturbed_prefix_counts_turns_as_arc_length():
     states[:, 0, 2] = [0.0, 0.01, 0.05]
     result = PushResult(np.arange(3.0), states)
     for mask, kept in (([True], 2), ([False], 3)):
-        placed = Placed(np.array(mask), np.array([2.0]), 0.05)
+        placed = Placed(np.array(mask), np.full((1, 2), 2.0 * np.sqrt(2.0)), 0.05)
         assert len(undisturbed_prefix(result, placed).states) == kept
 
 
@@ -274,7 +274,7 @@ def test_separations_bound_the_distance_and_are_exact_face_to_face(tilt, slide, 
 def test_keep_clear_stops_a_push_short_of_a_placed_block():
     sim, objective, poses, action = _two_in_a_row()
     sizes = np.full((2, 2), 4.0)
-    placed = Placed(np.array([False, True]), np.full(2, np.sqrt(8.0)), 0.05, sizes, 0.6)
+    placed = Placed(np.array([False, True]), sizes, 0.05, 0.6)
     kept = rollout(sim, objective, poses, action, BOUNDS, placed)
     gap = float(separations(kept.state[0], kept.state[1], sizes[0], sizes[1]))
     assert 0.6 - 1e-9 <= gap < 0.75 and np.allclose(kept.state[1], poses[1], atol=1e-3)
