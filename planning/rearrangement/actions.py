@@ -55,6 +55,7 @@ class Scene:
     bounds: np.ndarray  # (2, 2) the pusher's workspace [[xmin, ymin], [xmax, ymax]]
     velocity_set: str  # "com", "nesw" or "oct"
     directions: np.ndarray | None = None  # velocity_set(velocity_set), filled in if None
+    offset_spread: float = OFFSET_SPREAD  # of the pusher's sideways offset (OFFSET_SPREAD)
 
     def __post_init__(self) -> None:
         if self.directions is None:
@@ -121,7 +122,8 @@ def _place(scene: Scene, poses: np.ndarray, target: int, direction: np.ndarray, 
     along, across = _extents(poses[target], size, direction)
     depth, width = scene.pusher_size
     reach = across + width / 2 - GAP * size.max()
-    offset = 0.0 if scene.velocity_set == "com" else OFFSET_SPREAD * rng.uniform(-reach, reach)
+    spread = scene.offset_spread
+    offset = 0.0 if scene.velocity_set == "com" else spread * rng.uniform(-reach, reach)
     normal = np.array([-direction[1], direction[0]])
     base = poses[target, :2] + offset * normal
     nearest = along + depth / 2 + GAP * size.max()

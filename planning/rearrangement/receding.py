@@ -162,7 +162,9 @@ def receding_step(instance: Instance, poses: np.ndarray, remainder: tuple[Step, 
                   sim: PushSimulator | None = None, attempts: int = 3, rule: str = "next",
                   horizon: int = HORIZON, tolerance: float | None = None,
                   fallback_rule: str | None = None, keep_placed: float = 0.0,
-                  min_distance: float = 0.0, keep_clear: float = 0.0) -> RecedingDecision:
+                  min_distance: float = 0.0, keep_clear: float = 0.0,
+                  dislodge: float = 0.0, offset_spread: float | None = None
+                  ) -> RecedingDecision:
     """The next action of the receding-horizon ILS executor from measured `poses` (module
     docstring), with `remainder` the previous plan's unexecuted steps (the first `horizon`
     of them re-simulated; the rest kept if the re-simulation tracks the plan within
@@ -172,7 +174,8 @@ def receding_step(instance: Instance, poses: np.ndarray, remainder: tuple[Step, 
     given) is executed instead. With `keep_placed` (SearchContext.keep_placed) the plans may
     not move blocks at goal (nor, with `keep_clear`, push blocks against them); if none of
     the `attempts` finds an action, one more plan may.
-    No plan has a push shorter than `min_distance` (SearchContext.min_distance)."""
+    No plan has a push shorter than `min_distance` (SearchContext.min_distance); `dislodge`
+    and `offset_spread` are SearchContext's."""
     for name in (rule, fallback_rule or rule):
         if name not in RULES:
             raise ValueError(f"unknown rule '{name}'; expected one of {RULES}")
@@ -192,7 +195,8 @@ def receding_step(instance: Instance, poses: np.ndarray, remainder: tuple[Step, 
         kept = warm if attempt == 0 else []
         ctx = SearchContext(instance, sim, rng, PLANNING_CLOCK() + time_limit,
                             clock=PLANNING_CLOCK, keep_placed=keep, min_distance=min_distance,
-                            keep_clear=keep_clear if keep else 0.0)
+                            keep_clear=keep_clear if keep else 0.0, dislodge=dislodge,
+                            offset_spread=offset_spread)
         steps = iterated_local_search(ctx, poses, kept).steps
         decision = RecedingDecision(steps[0], tuple(steps[1:]), steps[-1].evaluation.cost,
                                     len(kept)) if steps else None

@@ -24,6 +24,7 @@ from planning.rearrangement.actions import Scene, sample_action
 from planning.rearrangement.instance import Instance
 from planning.rearrangement.objective import Evaluation
 from planning.rearrangement.rollout import PushSimulator
+from planning.rearrangement.shapes import separations
 from planning.rearrangement.steering import Placed, Step, rollout
 
 
@@ -54,6 +55,20 @@ class SearchContext:
     # cases, a 1-2 mm one in 38-51 % (the fence stops ~1 mm short to cancel the longer
     # pushes' coasting).
     min_distance: float = 0.0
+    # Closed-loop execution only (0: off, the thesis): the probability that a random action
+    # is sampled on a block at its goal that walls in one that is not (within WALL_GAP of
+    # it) instead of on a block not at its goal. The thesis samples actions only on blocks
+    # not at goal (3.4.1), so a block trapped in a letter's counter-space (the c's, closed
+    # by the R's left column; the hole of the R or the a) can leave only if a push on
+    # another free block happens to open the pocket: the thesis' Word-IcRa failures (3.6.4)
+    # and most of the late game here (README).
+    dislodge: float = 0.0
+    # Closed-loop execution only (None: actions.OFFSET_SPREAD): the fraction of the largest
+    # sideways offset within which the pusher's offset from its target's centre is sampled.
+    # Measured in Drake (README): pushes 8-20 mm off the centre turned their block 2.4
+    # times as much as Box2D predicts (0.072 against 0.030 rad), pushes within 4 mm of it
+    # 0.011 against 0.006.
+    offset_spread: float | None = None
 
     def placed(self, evaluation: Evaluation, target: int | None = None) -> Placed | None:
         """The objects a push from a state of `evaluation` may not move (keep_placed): those
@@ -70,7 +85,10 @@ class SearchContext:
     def scene(self) -> Scene:
         """The objects and workspace, for action sampling."""
         i = self.instance
-        return Scene(i.sizes, i.pusher_size, i.bounds, i.params.velocity_set)
+        if self.offset_spread is None:
+            return Scene(i.sizes, i.pusher_size, i.bounds, i.params.velocity_set)
+        return Scene(i.sizes, i.pusher_size, i.bounds, i.params.velocity_set,
+                     offset_spread=self.offset_spread)
 
     @property
     def centre_bounds(self) -> np.ndarray:
@@ -130,6 +148,24 @@ of 32 after 60 s). On Character it made the failed trials worse (egreedy, 4 tria
 and 40 % at goal instead of 80 % and 60 %; the same successes), so it is Word-IcRa's only."""
 
 
+WALL_GAP = 0.5
+"""A block at its goal walls in one that is not if the gap between them is less than this
+many block sides (dislodge): the 4.6 mm gaps of Word-IcRa's letters and the 10.6 mm between
+them, not the blocks a cell further away."""
+
+
+def walls(poses: np.ndarray, sizes: np.ndarray, at_goal: np.ndarray, gap: float
+          ) -> np.ndarray:
+    """Indices of the objects at goal whose gap (shapes.separations) to some object not at
+    goal is less than `gap`."""
+    placed, free = np.flatnonzero(at_goal), np.flatnonzero(~at_goal)
+    if len(placed) == 0 or len(free) == 0:
+        return placed[:0]
+    p, f = placed[:, None], free[None, :]
+    gaps = separations(poses[p], poses[f], sizes[p], sizes[f])
+    return placed[np.any(gaps < gap, axis=1)]
+
+
 def annealing_epsilon(i: int, temperature: float) -> float:
     """Algorithm 3, lines 5-6: rho = rho_0 / i, epsilon = 1 / (1 + exp(1 / rho))."""
     return 1.0 / (1.0 + math.exp(min(i / temperature, 700.0)))
@@ -149,6 +185,10 @@ def policy_step(ctx: SearchContext, poses: np.ndarray, evaluation: Evaluation, e
     params = ctx.instance.params
     distance = params.greedy_distance if greedy else params.random_distance
     target = int(ctx.rng.choice(free))
+    if not greedy and ctx.dislodge and ctx.rng.random() < ctx.dislodge:
+        sizes = ctx.instance.sizes
+        wall = walls(poses, sizes, evaluation.at_goal, WALL_GAP * float(np.max(sizes)))
+        target = int(ctx.rng.choice(wall)) if len(wall) else target
     action = sample_action(scene, poses, target, evaluation.goals[target], greedy, distance,
                            ctx.rng)
     if action is None:

@@ -398,7 +398,8 @@ class PushRearrangementController(LeafSystem):
                                      keep_placed=self._keep_placed if at_goal
                                      >= e.keep_placed_from else 0.0,
                                      min_distance=e.receding_min_push / self._unit,
-                                     keep_clear=self._keep_clear)
+                                     keep_clear=self._keep_clear, dislodge=e.dislodge,
+                                     offset_spread=e.offset_spread)
             step, s = decision.step, dc.replace(s, remainder=decision.remainder)
         else:
             step = next_step(self._instance, poses, e.method or None, seed=[e.seed, s.planned],

@@ -18,6 +18,7 @@ from hardware.pose_source import PoseSourceConfig, SimOptiTrack
 from hardware.pusher_driver import PusherDriverConfig, SimGantryDriver
 from planning.value_checks import (
     COUNT,
+    FRACTION,
     NON_NEGATIVE,
     NON_NEGATIVE_INT,
     POSITIVE,
@@ -145,6 +146,17 @@ class PushExecution:
     # pressed against a placed neighbour cannot be pushed back (no room for the fence).
     # 0: off.
     keep_clear: float = 0.0
+    # Receding executor only: the probability that a random action of the planner's local
+    # searches is sampled on a block at its goal that walls in one that is not (a gap under
+    # half a block side) instead of on a block not at goal (search.SearchContext.dislodge);
+    # the thesis samples only the latter (3.4.1), so a block trapped in a letter's
+    # counter-space gets out only by chance. 0: off (the thesis' planner).
+    dislodge: float = 0.0
+    # Receding executor only: the planner samples the fence's sideways offset from its
+    # target's centre within this fraction of the largest offset that still meets it
+    # (actions.OFFSET_SPREAD: 0.5); smaller turns the blocks less, which Box2D predicts
+    # worst (search.SearchContext.offset_spread).
+    offset_spread: float = 0.5
     # Slide deflection that counts as the fence standing on a block, m.
     top_contact_threshold: float = 0.0005
     # On top-contact the fence is put this far behind its pre-push pose and the push is
@@ -190,7 +202,8 @@ class PushExecution:
                   "goal_margin": NON_NEGATIVE, "aim_margin": NON_NEGATIVE,
                   "miss_penalty": NON_NEGATIVE, "keep_placed": NON_NEGATIVE,
                   "keep_placed_from": NON_NEGATIVE_INT,
-                  "keep_clear": NON_NEGATIVE,
+                  "keep_clear": NON_NEGATIVE, "dislodge": FRACTION,
+                  "offset_spread": FRACTION,
                   "top_contact_threshold": POSITIVE, "retry_offset": NON_NEGATIVE,
                   "max_retries": NON_NEGATIVE_INT, "settle_time": NON_NEGATIVE,
                   "pose_frames": COUNT, "confirm_frames": COUNT,

@@ -81,17 +81,18 @@ def test_sampled_actions_start_collision_free_and_reach_the_target():
     assert found > 100
 
 
-def test_offsets_keep_the_fence_across_the_target_centre_line():
+@pytest.mark.parametrize("spread", [OFFSET_SPREAD, 0.2])
+def test_offsets_keep_the_fence_across_the_target_centre_line(spread):
     rng = np.random.default_rng(4)
     poses = np.array([[0.0, 0.0, 0.0]])
-    scene = Scene(np.full((1, 2), 4.0), PUSHER, BOUNDS, "nesw")
+    scene = Scene(np.full((1, 2), 4.0), PUSHER, BOUNDS, "nesw", offset_spread=spread)
     offsets = []
     for _ in range(300):
         action = sample_action(scene, poses, 0, np.array([5.0, 5.0, 0.0]), True, 20.0, rng)
         normal = np.array([-action.direction[1], action.direction[0]])
         offsets.append(float((action.start - poses[0, :2]) @ normal))
     offsets = np.array(offsets)
-    largest = OFFSET_SPREAD * (2.0 + PUSHER[1] / 2 - GAP * 4)
+    largest = spread * (2.0 + PUSHER[1] / 2 - GAP * 4)
     assert np.all(np.abs(offsets) <= largest + 1e-9)
     assert np.all(np.abs(offsets) < PUSHER[1] / 2 + 0.25)  # the fence covers the centre line
     assert offsets.min() < -0.8 * largest and offsets.max() > 0.8 * largest

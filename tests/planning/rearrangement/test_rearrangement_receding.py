@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from planning.rearrangement import receding, search
-from planning.rearrangement.actions import Action, Scene
+from planning.rearrangement.actions import OFFSET_SPREAD, Action, Scene
 from planning.rearrangement.box2d_sim import Box2DPushSim
 from planning.rearrangement.instance import make_instance
 from planning.rearrangement.receding import receding_step, replay, start_is_free
@@ -306,3 +306,21 @@ def test_keep_clear_plans_never_press_a_block_against_a_placed_one(tmp_path):
             gap = separations(states[k + 1][0], states[k + 1][1], sizes[0], sizes[1])
             start = separations(states[k][0], states[k][1], sizes[0], sizes[1])
             assert gap >= min(0.4, start - 0.04) - 1e-9
+
+
+def test_receding_plans_with_the_sampling_options_it_is_given(tmp_path, monkeypatch):
+    instance = instance_of(tmp_path, IN_THE_WAY.replace("[[-8, 0, 0]]", "[[-5.5, 0, 0]]"))
+    sim = Box2DPushSim(instance.sizes, tuple(instance.pusher_size))
+    real, seen = search.local_search, []
+
+    def spy(ctx, poses, evaluation):
+        seen.append((ctx.dislodge, ctx.scene.offset_spread))
+        return real(ctx, poses, evaluation)
+
+    monkeypatch.setattr(search, "local_search", spy)
+    for options, expected in (({}, (0.0, OFFSET_SPREAD)),
+                              ({"dislodge": 0.3, "offset_spread": 0.2}, (0.3, 0.2))):
+        seen.clear()
+        receding_step(instance, instance.initial, seed=0, time_limit=0.2, sim=sim,
+                      rule="final", **options)
+        assert seen and set(seen) == {expected}

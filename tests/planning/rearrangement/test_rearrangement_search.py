@@ -284,3 +284,84 @@ def test_keep_clear_stops_a_push_short_of_a_placed_block():
     back = Action(np.array([near[0, 0] - 2.3, 0.0]), np.array([1.0, 0.0]), 2.0, False, 0)
     step = rollout(sim, objective, near, back, BOUNDS, placed)
     assert step is None or step.state[0, 0] <= near[0, 0] + 0.05
+
+
+WALLED = """
+name: walled
+workspace: {size: [40, 40], margin: 2}
+objects:
+  - {name: free, count: 1, poses: [[0, 0, 0]]}
+  - {name: placed, count: 4, poses: [[5, 0, 0], [0, 5.5, 0.3], [-10, 0, 0], [0, -16, 0]]}
+goals:
+  - {kind: euclidean, object_class: free, goals: [[12, 12, 0]], weights: [1, 1, 0],
+     tolerance: 0.5}
+  - kind: assignment
+    object_class: placed
+    goals: [[5, 0, 0], [0, 5.5, 0.3], [-10, 0, 0], [0, -16, 0]]
+    weights: [1, 1, 0]
+    tolerance: 0.5
+planner: {time_limit: 20}
+"""
+
+
+def test_walls_are_the_placed_blocks_near_a_free_one(tmp_path: Path):
+    path = tmp_path / "walled.yaml"
+    path.write_text(WALLED)
+    instance = make_instance(load_problem(path))
+    poses, sizes = instance.initial, instance.sizes
+    at_goal = instance.objective.evaluate(poses).at_goal
+    assert at_goal.tolist() == [False, True, True, True, True]
+    # Gaps to the free block: 1 (face to face), ~0.4 (turned), 6 and 12.
+    gaps = [_polygon_distance(_corners(poses[0], sizes[0] / 2), _corners(p, s / 2))
+            for p, s in zip(poses[1:], sizes[1:], strict=True)]
+    assert gaps[0] == pytest.approx(1.0, abs=0.02) and gaps[1] < 1.0 and min(gaps[2:]) > 5.9
+    assert search.walls(poses, sizes, at_goal, 2.0).tolist() == [1, 2]
+    assert search.walls(poses, sizes, at_goal, 7.0).tolist() == [1, 2, 3]
+    assert search.walls(poses, sizes, np.ones(5, bool), 7.0).tolist() == []
+    assert search.walls(poses, sizes, np.zeros(5, bool), 7.0).tolist() == []
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.lists(st.tuples(st.floats(-12, 12), st.floats(-12, 12), st.floats(-0.8, 0.8)),
+                min_size=2, max_size=5), st.floats(0.2, 4.0))
+def test_every_block_nearer_than_the_gap_is_a_wall(blocks, gap):
+    poses = np.array(blocks)
+    sizes = np.full((len(poses), 2), 4.0)
+    at_goal = np.arange(len(poses)) % 2 == 1
+    found = set(search.walls(poses, sizes, at_goal, gap).tolist())
+    for i in np.flatnonzero(at_goal):
+        near = min(_polygon_distance(_corners(poses[i], sizes[i] / 2),
+                                     _corners(poses[j], sizes[j] / 2))
+                   for j in np.flatnonzero(~at_goal))
+        if near < gap - 0.02:  # separations never exceed the distance (SAT)
+            assert i in found
+
+
+def _sampled_targets(instance, dislodge: float, greedy: bool, monkeypatch) -> list[int]:
+    targets: list[int] = []
+    real = search.sample_action
+
+    def spy(scene, poses, target, *args):
+        targets.append(int(target))
+        return real(scene, poses, target, *args)
+
+    monkeypatch.setattr(search, "sample_action", spy)
+    sim = Box2DPushSim(instance.sizes, tuple(instance.pusher_size))
+    ctx = search.SearchContext(instance, sim, np.random.default_rng(0), math.inf,
+                               dislodge=dislodge)
+    evaluation = instance.objective.evaluate(instance.initial)
+    for _ in range(60):
+        search.policy_step(ctx, instance.initial, evaluation, 0.5, ctx.scene, greedy)
+    return targets
+
+
+def test_dislodge_samples_random_actions_on_the_walls_only(tmp_path: Path, monkeypatch):
+    path = tmp_path / "walled.yaml"
+    path.write_text(WALLED)
+    instance = make_instance(load_problem(path))
+    assert set(_sampled_targets(instance, 0.0, False, monkeypatch)) == {0}  # the thesis
+    assert set(_sampled_targets(instance, 0.0, True, monkeypatch)) == {0}
+    assert set(_sampled_targets(instance, 1.0, True, monkeypatch)) == {0}  # greedy: never
+    assert set(_sampled_targets(instance, 1.0, False, monkeypatch)) == {1, 2}
+    half = _sampled_targets(instance, 0.5, False, monkeypatch)
+    assert set(half) == {0, 1, 2} and 15 < half.count(0) < 45
