@@ -40,6 +40,12 @@ execution:
   settle_time: 0.1
   # Never the binding limit within the 30 minutes.
   max_pushes: 2000
+  # Sample the fence's sideways offset within 0.2 of the largest that still meets the block
+  # (the planner's default 0.5): Box2D predicts a block's travel well but not its turn when
+  # the fence meets it off-centre (8-20 mm off: 0.033 rad predicted, 0.072 in Drake).
+  # Session 14, 5 trials: 97.5 % at goal, 2 of 5 solved, every trial ended by 1,684 s,
+  # against 93.1 %, 2 of 5 without it (README).
+  offset_spread: 0.2
 # A 10 ms plant step instead of sorting-32.yaml's 20 ms: at 20 ms the fence's contact with
 # an 11 g block resolves in jumps (a 3 mm face-on push moved a block 5.4 mm along, 5 mm
 # sideways and turned it 0.16 rad in one step), which a 3 mm goal tolerance cannot absorb;
