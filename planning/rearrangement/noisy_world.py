@@ -56,13 +56,14 @@ class ClosedLoopTrace:
 def run_receding_in_box2d(instance: Instance, planning: Instance, noise: WorldNoise,
                           max_pushes: int, seed: int = 0, time_limit: float = 1.0,
                           rule: str = "final", max_failed_plans: int = 20,
-                          dislodge: float = 0.0) -> ClosedLoopTrace:
+                          dislodge: float = 0.0, offset_spread: float | None = None
+                          ) -> ClosedLoopTrace:
     """Runs the receding executor (planning with `planning`, e.g. the controller's planning
-    instance; `time_limit` CPU seconds per plan, `rule`) from `instance.initial` against a
-    Box2D world for at most `max_pushes` pushes, until the true state is at the goal (by
-    `instance`'s objective) or `max_failed_plans` plans in a row find no action; `dislodge`
-    as receding_step's. Noise is
-    drawn from `seed`; push k plans with seed (seed, k), as the controller does."""
+    instance; `time_limit` CPU seconds per plan, `rule`, `dislodge` and `offset_spread` as
+    receding_step's) from `instance.initial` against a Box2D world for at most `max_pushes`
+    pushes, until the true state is at the goal (by `instance`'s objective) or
+    `max_failed_plans` plans in a row find no action. Noise is drawn from `seed`; push k
+    plans with seed (seed, k), as the controller does."""
     world = make_simulator(instance)
     rng = np.random.default_rng([seed, 1])
     moved_tolerance = MOVED * float(np.max(instance.sizes))
@@ -73,7 +74,7 @@ def run_receding_in_box2d(instance: Instance, planning: Instance, noise: WorldNo
            and not evaluations[-1].success):
         decision = receding_step(planning, measure(state, noise, rng), remainder,
                                  seed=[seed, k], time_limit=time_limit, rule=rule,
-                                 dislodge=dislodge)
+                                 dislodge=dislodge, offset_spread=offset_spread)
         remainder, k = decision.remainder, k + 1
         if decision.step is None:
             failed += 1

@@ -60,14 +60,15 @@ class SearchContext:
     # it) instead of on a block not at its goal. The thesis samples actions only on blocks
     # not at goal (3.4.1), so a block trapped in a letter's counter-space (the c's, closed
     # by the R's left column; the hole of the R or the a) can leave only if a push on
-    # another free block happens to open the pocket: the thesis' Word-IcRa failures (3.6.4)
-    # and most of the late game here (README).
+    # another free block happens to open the pocket, as in the thesis' Word-IcRa failures
+    # (3.6.4) and the end-game states measured here. Measured (README): in a Box2D world it
+    # opened such a pocket; in the Drake end games it lost more placed blocks than it freed.
     dislodge: float = 0.0
     # Closed-loop execution only (None: actions.OFFSET_SPREAD): the fraction of the largest
     # sideways offset within which the pusher's offset from its target's centre is sampled.
-    # Measured in Drake (README): pushes 8-20 mm off the centre turned their block 2.4
-    # times as much as Box2D predicts (0.072 against 0.030 rad), pushes within 4 mm of it
-    # 0.011 against 0.006.
+    # Measured in Drake (README): pushes 8-20 mm off the centre turned their block twice as
+    # much as Box2D predicts (0.072 against 0.033 rad), pushes within 4 mm of it 0.010
+    # against 0.006.
     offset_spread: float | None = None
 
     def placed(self, evaluation: Evaluation, target: int | None = None) -> Placed | None:
