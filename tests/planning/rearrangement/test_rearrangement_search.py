@@ -304,10 +304,14 @@ planner: {time_limit: 20}
 """
 
 
-def test_walls_are_the_placed_blocks_near_a_free_one(tmp_path: Path):
+def walled_instance(tmp_path: Path):
     path = tmp_path / "walled.yaml"
     path.write_text(WALLED)
-    instance = make_instance(load_problem(path))
+    return make_instance(load_problem(path))
+
+
+def test_walls_are_the_placed_blocks_near_a_free_one(tmp_path: Path):
+    instance = walled_instance(tmp_path)
     poses, sizes = instance.initial, instance.sizes
     at_goal = instance.objective.evaluate(poses).at_goal
     assert at_goal.tolist() == [False, True, True, True, True]
@@ -356,9 +360,7 @@ def _sampled_targets(instance, dislodge: float, greedy: bool, monkeypatch) -> li
 
 
 def test_dislodge_samples_random_actions_on_the_walls_only(tmp_path: Path, monkeypatch):
-    path = tmp_path / "walled.yaml"
-    path.write_text(WALLED)
-    instance = make_instance(load_problem(path))
+    instance = walled_instance(tmp_path)
     assert set(_sampled_targets(instance, 0.0, False, monkeypatch)) == {0}  # the thesis
     assert set(_sampled_targets(instance, 0.0, True, monkeypatch)) == {0}
     assert set(_sampled_targets(instance, 1.0, True, monkeypatch)) == {0}  # greedy: never
