@@ -15,7 +15,14 @@ one warm-started LP (`simplex.py`); `reference.py` has the literal Algorithm 1 o
 
 Indeterminate rotation centre (the authors' protocol): when the rotation centre [x_r, 0] lies
 inside the object, two extra points (x_r, 0, +x_r) and (x_r, 0, -x_r) join the moment surface,
-with the same pressure bound as every other point.
+with the same pressure bound as every other point. They move with omega, so the class is no longer
+fixed and the feasible set can be a union of intervals (a sparse support: [7.43, 7.76] and
+[10.45, 11.59] rad/m; Table 2.1's 31 quick cases, 61 angles: 25 of 7,564 bounds lay on a further
+interval, up to 10 % beyond). Any further interval lies where the extra points are on, so after
+each end the search tests the rotation centres x_r of a grid along the axis's segments inside
+the object (the support points' spacing apart), beyond that end; from the outermost feasible one
+it finds that interval's end, and repeats. The bounds are then the hull of the feasible set, up
+to intervals whose rotation centres fall between two grid points.
 """
 
 from __future__ import annotations
@@ -153,22 +160,59 @@ class PullingBoundSolver:
         axis_segments: Segments | None = None,
         tol: float = 1e-7,
         hint: tuple[float, float] | None = None,
+        scan_step: float | None = None,
     ) -> tuple[float, float]:
         """(lower, upper) angular velocity in rad per metre pulled (Algorithm 1, 2.25-2.26).
 
         `axis_segments`: the intervals of the contact-frame x-axis inside the object (where the
         rotation centre is indeterminate); None estimates them from the points' spacing. `hint`:
         a previous (lower, upper), e.g. of the neighbouring orientation, to start from.
+        `scan_step`: the grid of rotation centres searched for further feasible intervals, m
+        (None: the points' median spacing).
         """
         self._set_frame(rotation, axis_segments)
         if abs(self.x0) <= 1e-15:
             return 0.0, 0.0  # Algorithm 1, line 2
         start = zero_moment_omega(self.frame_points, self.p0)
+        grid = self._axis_grid(scan_step)
         ends = []
         for sense, k in ((-1.0, 0), (1.0, 1)):
             probe = hint[k] if hint is not None and hint[k] * self.x0 < 0 else None
-            ends.append(self._end(sense, start, tol, probe))
+            end = self._end(sense, start, tol, probe)
+            # the indeterminate points make the feasible set a union of intervals: go on to
+            # the outermost one whose rotation centre lies on the grid
+            while (beyond := self._feasible_beyond(sense, end, grid, tol)) is not None:
+                end = self._end(sense, beyond, tol)
+            ends.append(end)
         return ends[0], ends[1]
+
+    # ------------------------------------------------------------------ further intervals
+    def _axis_grid(self, step: float | None) -> np.ndarray:
+        """Rotation centres x_r inside the object, `step` apart (default: the points' spacing)."""
+        step = step or (self.spacing if self.spacing > 0 else 1e-3)
+        if self.segments is None:
+            near = np.abs(self.frame_points[:, 1]) <= self.spacing
+            xs = self.frame_points[near, 0]
+            spans = [(float(xs.min()), float(xs.max()))] if len(xs) else []
+        else:
+            spans = [(float(a), float(b)) for a, b in self.segments if b >= a]
+        grid = [np.append(np.arange(a, b, step), b) for a, b in spans]
+        xr = np.concatenate(grid) if grid else np.empty(0)
+        xr = xr[np.abs(xr) > 1e-9]
+        return np.array([x for x in xr if self._rc_inside(float(x))])
+
+    def _feasible_beyond(
+        self, sense: float, end: float, grid: np.ndarray, tol: float
+    ) -> float | None:
+        """The outermost feasible omega = -1/x_r of the grid beyond `end` on side `sense`."""
+        omegas = -1.0 / grid
+        t = np.sort(sense * omegas[sense * omegas > sense * end + tol])[::-1]
+        for cand in sense * t:
+            if sense * self._moment_extreme(float(cand), sense)[0] < 0:
+                continue  # sense=+1: Mmax < 0; sense=-1: Mmin > 0
+            if sense * self._moment_extreme(float(cand), -sense)[0] <= 0:
+                return float(cand)
+        return None
 
 
 def _secant_or_bisect(a: float, fa: float | None, b: float, fb: float | None) -> float:
@@ -198,6 +242,7 @@ def angular_velocity_bounds(
     tol: float = 1e-7,
     *,
     axis_segments: Segments | None = None,
+    scan_step: float | None = None,
 ) -> tuple[float, float]:
     """Exact (lower, upper) angular velocity of an object pulled at unit speed (Algorithm 1).
 
@@ -206,6 +251,8 @@ def angular_velocity_bounds(
     discrete pressure (sum 1), None for all pressures with this centre (2.14). tol: the bisection
     tolerance in rad/m. axis_segments (keyword only, an addition): the intervals of the
     contact-frame x-axis inside the object, for the indeterminate rotation centre (None: estimated
-    from the points' spacing). Raises ValueError when no pressure of the class has this centre.
+    from the points' spacing); scan_step: see `PullingBoundSolver.bounds`. Raises ValueError when
+    no pressure of the class has this centre.
     """
-    return PullingBoundSolver(points, cop, pressure_max).bounds(0.0, axis_segments, tol)
+    solver = PullingBoundSolver(points, cop, pressure_max)
+    return solver.bounds(0.0, axis_segments, tol, scan_step=scan_step)

@@ -5,11 +5,15 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from planning.pulling.bounds import PullingBoundSolver, angular_velocity_bounds
-from planning.pulling.literal_algorithm1 import algorithm1_bounds, moment_extreme_lp
+from planning.pulling.literal_algorithm1 import (
+    algorithm1_bounds,
+    is_feasible_lp,
+    moment_extreme_lp,
+)
 from planning.pulling.moments import zero_moment_omega
 
 
@@ -32,15 +36,59 @@ def test_exact_bounds_equal_vertex_enumeration(vertex_omegas, seed):
 
 
 @settings(max_examples=12, deadline=None)
-@given(seed=st.integers(0, 100_000), capped=st.booleans(), virtual=st.booleans())
-def test_against_algorithm1_on_clp(seed, capped, virtual):
+@given(seed=st.integers(0, 100_000), capped=st.booleans())
+def test_against_algorithm1_on_clp(seed, capped):
     rng, pts, w, cop = _case(seed)
     cap = max(1.5 / len(pts), float(w.max()) * 1.01) if capped else None
-    segs = [(-1.0, 1.0)] if virtual else []  # a segment that never ends: no gaps
-    fast = angular_velocity_bounds(pts, cop, cap, axis_segments=segs)
-    ref = algorithm1_bounds(pts, cop, cap, segments=segs)
+    fast = angular_velocity_bounds(pts, cop, cap, axis_segments=[])
+    ref = algorithm1_bounds(pts, cop, cap, segments=[])
     # Clp's own feasibility tolerance (~1e-7 on the constraints) limits the reference
     assert fast == pytest.approx(ref, rel=2e-4, abs=1e-5)
+
+
+def _margin(pts, cop, cap, segs, omega: float) -> float:
+    """Clp: how feasible omega is, min(Mmax, -Mmin) (> 0 inside, < 0 outside)."""
+    hi = moment_extreme_lp(pts, cop, omega, 1.0, cap, segs)
+    lo = moment_extreme_lp(pts, cop, omega, -1.0, cap, segs)
+    return min(hi, -lo)
+
+
+def _is_end(pts, cop, cap, segs, end: float, outward: float) -> bool:
+    """Clp: feasible just inside `end`, or `end` an interval that is a point (three points and
+    no cap fix the pressure), and infeasible just beyond it (outward = +1 / -1)."""
+    d = 1e-4 * max(1.0, abs(end))
+    inside = (_margin(pts, cop, cap, segs, end - outward * d) > 0
+              or abs(_margin(pts, cop, cap, segs, end)) < 1e-7)
+    return inside and _margin(pts, cop, cap, segs, end + outward * d) < 0
+
+
+# seed 53457: three points, feasible on [7.43, 7.76] and [10.45, 11.59] (a CI counterexample)
+@example(seed=53457, capped=False)
+@settings(max_examples=12, deadline=None)
+@given(seed=st.integers(0, 100_000), capped=st.booleans())
+def test_indeterminate_points_give_the_hull_of_the_feasible_set(seed, capped):
+    """With the extra points the feasible set may be several intervals: each bound is an end
+    of one (Clp), and no rotation centre of the scan grid beyond it is feasible (Clp)."""
+    rng, pts, w, cop = _case(seed)
+    cap = max(1.5 / len(pts), float(w.max()) * 1.01) if capped else None
+    segs, step = [(-0.2, 0.2)], 0.01
+    lo, hi = angular_velocity_bounds(pts, cop, cap, axis_segments=segs, scan_step=step)
+    assert _is_end(pts, cop, cap, segs, lo, -1.0) and _is_end(pts, cop, cap, segs, hi, 1.0)
+    xr = np.append(np.arange(-0.2, 0.2, step), 0.2)
+    omegas = -1.0 / xr[np.abs(xr) > 1e-9]
+    for om in omegas[(omegas < lo - 1e-6) | (omegas > hi + 1e-6)]:
+        assert _margin(pts, cop, cap, segs, float(om)) < 1e-9
+
+
+def test_two_interval_case_against_a_dense_scan():
+    """Brute force: the hull of Clp feasibility on a 2 mrad/m grid of omega."""
+    _, pts, _, cop = _case(53457)
+    segs = [(-1.0, 1.0)]
+    grid = np.arange(7.0, 12.5, 0.002)
+    ok = grid[[is_feasible_lp(pts, cop, float(om), None, segs) for om in grid]]
+    assert np.any(np.diff(ok) > 1.0)  # two intervals
+    lo, hi = angular_velocity_bounds(pts, cop, None, axis_segments=segs)
+    assert lo == pytest.approx(ok.min(), abs=0.002) and hi == pytest.approx(ok.max(), abs=0.002)
 
 
 @settings(max_examples=10, deadline=None)
