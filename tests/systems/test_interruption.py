@@ -22,6 +22,17 @@ def start(args: list[str], cwd: Path) -> subprocess.Popen:
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
+def catches_sigterm(proc: subprocess.Popen) -> bool:
+    """Whether the process has installed its handlers (systems.interruption installs SIGINT's
+    and SIGTERM's together; Python itself catches only SIGINT): SigCgt of /proc/<pid>/status."""
+    try:
+        status = Path(f"/proc/{proc.pid}/status").read_text()
+    except OSError:
+        return False
+    caught = next(line for line in status.splitlines() if line.startswith("SigCgt:"))
+    return bool(int(caught.split()[1], 16) >> (signal.SIGTERM - 1) & 1)
+
+
 def wait_for(predicate, timeout: float) -> None:
     deadline = time.monotonic() + timeout
     while not predicate():
@@ -65,7 +76,9 @@ def test_rearrange_interrupted_while_planning_reports_its_best_plan(tmp_path):
     proc = start(["rearrange", "sorting-100", "--method", "ils", "--time-limit", "300",
                   "--json"], tmp_path)
     try:
-        time.sleep(6.0)  # imports, then planning (Sorting-100 takes about 20 s)
+        # imports, then planning (Sorting-100 takes about 20 s) once the handlers are in
+        wait_for(lambda: catches_sigterm(proc), 120)
+        time.sleep(2.0)
         proc.send_signal(signal.SIGINT)
         stdout, stderr = proc.communicate(timeout=60)
     finally:
@@ -84,7 +97,8 @@ def test_benchmark_interrupted_keeps_its_finished_trials(tmp_path):
          str(output), "--results-dir", str(tmp_path)], cwd=tmp_path, env=env,
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        time.sleep(15.0)  # some of the 130 cases are done
+        # some of the 130 cases are done: their result lines are written as they finish
+        wait_for(lambda: any(f.read_text().strip() for f in tmp_path.glob("*.jsonl")), 300)
         proc.send_signal(signal.SIGTERM)
         _, stderr = proc.communicate(timeout=60)
     finally:
