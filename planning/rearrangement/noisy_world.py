@@ -12,6 +12,7 @@ import dataclasses as dc
 
 import numpy as np
 
+from planning.rearrangement.actions import OFFSET_SPREAD
 from planning.rearrangement.instance import Instance
 from planning.rearrangement.planner import make_simulator
 from planning.rearrangement.receding import receding_step
@@ -56,7 +57,7 @@ class ClosedLoopTrace:
 def run_receding_in_box2d(instance: Instance, planning: Instance, noise: WorldNoise,
                           max_pushes: int, seed: int = 0, time_limit: float = 1.0,
                           rule: str = "final", max_failed_plans: int = 20,
-                          dislodge: float = 0.0, offset_spread: float | None = None
+                          dislodge: float = 0.0, offset_spread: float = OFFSET_SPREAD
                           ) -> ClosedLoopTrace:
     """Runs the receding executor (planning with `planning`, e.g. the controller's planning
     instance; `time_limit` CPU seconds per plan, `rule`, `dislodge` and `offset_spread` as

@@ -30,7 +30,13 @@ import time
 
 import numpy as np
 
-from planning.rearrangement.actions import Action, Scene, blocking_intervals, free_backoff
+from planning.rearrangement.actions import (
+    OFFSET_SPREAD,
+    Action,
+    Scene,
+    blocking_intervals,
+    free_backoff,
+)
 from planning.rearrangement.instance import Instance
 from planning.rearrangement.objective import Evaluation
 from planning.rearrangement.planner import make_simulator
@@ -163,7 +169,7 @@ def receding_step(instance: Instance, poses: np.ndarray, remainder: tuple[Step, 
                   horizon: int = HORIZON, tolerance: float | None = None,
                   fallback_rule: str | None = None, keep_placed: float = 0.0,
                   min_distance: float = 0.0, keep_clear: float = 0.0,
-                  dislodge: float = 0.0, offset_spread: float | None = None
+                  dislodge: float = 0.0, offset_spread: float = OFFSET_SPREAD
                   ) -> RecedingDecision:
     """The next action of the receding-horizon ILS executor from measured `poses` (module
     docstring), with `remainder` the previous plan's unexecuted steps (the first `horizon`

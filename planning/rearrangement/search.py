@@ -20,7 +20,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from planning.rearrangement.actions import Scene, sample_action
+from planning.rearrangement.actions import OFFSET_SPREAD, Scene, sample_action
 from planning.rearrangement.instance import Instance
 from planning.rearrangement.objective import Evaluation
 from planning.rearrangement.rollout import PushSimulator
@@ -64,12 +64,12 @@ class SearchContext:
     # (3.6.4) and the end-game states measured here. Measured (README): in a Box2D world it
     # opened such a pocket; in the Drake end games it lost more placed blocks than it freed.
     dislodge: float = 0.0
-    # Closed-loop execution only (None: actions.OFFSET_SPREAD): the fraction of the largest
-    # sideways offset within which the pusher's offset from its target's centre is sampled.
-    # Measured in Drake (README): pushes 8-20 mm off the centre turned their block twice as
-    # much as Box2D predicts (0.072 against 0.033 rad), pushes within 4 mm of it 0.010
-    # against 0.006.
-    offset_spread: float | None = None
+    # Closed-loop execution only (default: the planner's own actions.OFFSET_SPREAD): the
+    # fraction of the largest sideways offset within which the pusher's offset from its
+    # target's centre is sampled. Measured in Drake (README): pushes 8-20 mm off the centre
+    # turned their block twice as much as Box2D predicts (0.072 against 0.033 rad), pushes
+    # within 4 mm of it 0.010 against 0.006.
+    offset_spread: float = OFFSET_SPREAD
 
     def placed(self, evaluation: Evaluation, target: int | None = None) -> Placed | None:
         """The objects a push from a state of `evaluation` may not move (keep_placed): those
@@ -86,8 +86,6 @@ class SearchContext:
     def scene(self) -> Scene:
         """The objects and workspace, for action sampling."""
         i = self.instance
-        if self.offset_spread is None:
-            return Scene(i.sizes, i.pusher_size, i.bounds, i.params.velocity_set)
         return Scene(i.sizes, i.pusher_size, i.bounds, i.params.velocity_set,
                      offset_spread=self.offset_spread)
 
