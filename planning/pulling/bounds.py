@@ -27,6 +27,7 @@ to intervals whose rotation centres fall between two grid points.
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Sequence
 
@@ -69,13 +70,17 @@ class PullingBoundSolver:
         x = np.concatenate([pts[:, 0], [0.0, 0.0]])
         y = np.concatenate([pts[:, 1], [0.0, 0.0]])
         try:
-            self.lp = MomentSimplex(x, y, ub, c)
+            lp = MomentSimplex(x, y, ub, c)
         except InfeasibleError as err:
             what = "the convex hull of the points" if pressure_max is None else (
                 f"the reach of pressures bounded by U={pressure_max}"
             )
             raise ValueError(f"centre of pressure {c.tolist()} is outside {what}") from err
-        self.p0 = self.lp.primal()[:n].copy()
+        self.p0 = lp.primal()[:n].copy()
+        # one LP per objective sense: each warm-starts from its own last optimum, which at the
+        # neighbouring omega or orientation is a few pivots away (the other sense's is not)
+        self.lps = {1.0: lp, -1.0: copy.deepcopy(lp)}
+        self.ub = np.full(n, self.cap)
         self.spacing = _median_spacing(pts)
 
     # ------------------------------------------------------------------ evaluation of Mmax / Mmin
@@ -92,20 +97,36 @@ class PullingBoundSolver:
         d2 = (self.frame_points[:, 0] - xr) ** 2 + self.frame_points[:, 1] ** 2
         return bool(d2.min() <= self.spacing**2)
 
+    def _virtual(self, omega: np.ndarray) -> tuple[np.ndarray, ...]:
+        """(x, y, ub, moment) of the indeterminate points at [x_r, 0] for each omega, in the
+        solver's fixed frame; on (ub = the class's cap) only when x_r lies inside the object."""
+        with np.errstate(divide="ignore"):
+            xr = np.where(omega != 0.0, -1.0 / omega, np.inf)
+        inside = np.array([math.isfinite(v) and self._rc_inside(float(v)) for v in xr])
+        xr_on = np.where(inside, xr, 0.0)
+        # rot.T @ [x_r, 0]
+        return xr_on * self.rot[0, 0], xr_on * self.rot[0, 1], np.where(inside, self.cap, 0.0), \
+            np.abs(xr_on)
+
+    def _columns(self, omega: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Rows (x, y, ub, objective of Mmax) of all LP columns, one row per omega."""
+        vx, vy, cap, vm = (v[:, None] for v in self._virtual(omega))
+        k, n = len(omega), self.n
+        g = unit_moments(self.frame_points, omega[:, None])
+        x = np.hstack([np.broadcast_to(self.points[:, 0], (k, n)), vx, vx])
+        y = np.hstack([np.broadcast_to(self.points[:, 1], (k, n)), vy, vy])
+        ub = np.hstack([np.broadcast_to(self.ub, (k, n)), cap, cap])
+        return x, y, ub, np.hstack([g, vm, -vm])
+
     def _moment_extreme(self, omega: float, sense: float) -> tuple[float, float | None]:
         """sense=+1: (Mmax, omega(p*)); sense=-1: (Mmin, omega(p*)); None when p* is virtual."""
-        xr = -1.0 / omega if omega != 0.0 else math.inf
-        inside = math.isfinite(xr) and self._rc_inside(xr)
-        # virtual points at [x_r, 0] in the solver's fixed frame, enabled inside the object
-        vx, vy = (self.rot.T @ np.array([xr, 0.0])) if inside else (0.0, 0.0)
-        cap = self.cap if inside else 0.0
+        vx, vy, cap, vm = self._virtual(np.array([omega]))
         n = self.n
-        self.lp.update_columns([n, n + 1], np.array([vx, vx]), np.array([vy, vy]),
-                               np.array([cap, cap]))
+        lp = self.lps[sense]
+        lp.update_columns([n, n + 1], np.append(vx, vx), np.append(vy, vy), np.append(cap, cap))
         g = unit_moments(self.frame_points, omega)
-        vm = abs(xr) if inside else 0.0
-        value = sense * self.lp.maximise(sense * np.concatenate([g, [vm, -vm]]))
-        p = self.lp.primal()
+        value = sense * lp.maximise(sense * np.concatenate([g, vm, -vm]))
+        p = lp.primal()
         if p[n] > 1e-12 or p[n + 1] > 1e-12:
             return value, None
         return value, zero_moment_omega(self.frame_points, p[:n], omega)
@@ -204,14 +225,26 @@ class PullingBoundSolver:
     def _feasible_beyond(
         self, sense: float, end: float, grid: np.ndarray, tol: float
     ) -> float | None:
-        """The outermost feasible omega = -1/x_r of the grid beyond `end` on side `sense`."""
+        """The outermost feasible omega = -1/x_r of the grid beyond `end` on side `sense`.
+
+        Candidates are skipped without a pivot when the multipliers of the last LP (optimal near
+        `end`, then at the last candidate solved) bound sense * M below zero: weak duality
+        certifies Mmax < 0 (sense +1) or Mmin > 0 (sense -1), exactly what the LP would find.
+        """
         omegas = -1.0 / grid
-        t = np.sort(sense * omegas[sense * omegas > sense * end + tol])[::-1]
-        for cand in sense * t:
-            if sense * self._moment_extreme(float(cand), sense)[0] < 0:
-                continue  # sense=+1: Mmax < 0; sense=-1: Mmin > 0
-            if sense * self._moment_extreme(float(cand), -sense)[0] <= 0:
-                return float(cand)
+        cands = sense * np.sort(sense * omegas[sense * omegas > sense * end + tol])[::-1]
+        lp = self.lps[sense]
+        while len(cands):
+            x, y, ub, objective = self._columns(cands)
+            open_ = np.flatnonzero(lp.upper_bounds(sense * objective, lp.duals(), x, y, ub)
+                                   >= -1e-12)
+            if len(open_) == 0:
+                return None
+            cand, cands = float(cands[open_[0]]), cands[open_[0] + 1:]
+            if sense * self._moment_extreme(cand, sense)[0] < 0:
+                continue  # sense=+1: Mmax < 0; sense=-1: Mmin > 0; re-bound the rest
+            if sense * self._moment_extreme(cand, -sense)[0] <= 0:
+                return cand
         return None
 
 

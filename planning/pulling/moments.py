@@ -60,7 +60,9 @@ def zero_moment_omega(
 
     The moment is non-increasing in omega, equals -x0 at omega = 0 (x0 = the centre of pressure's
     x in the contact frame) and tends to sum w |x| > 0 as omega -> -inf (x0 > 0; mirrored for
-    x0 < 0). Safeguarded Newton inside a bracket grown by doubling from omega0.
+    x0 < 0). Safeguarded Newton inside a bracket grown by doubling from omega0: a step that leaves
+    the bracket is replaced by the bracket's secant point, and three steps in a row that do not
+    halve (Newton crawling past a support point's kink) by the bracket's middle.
     """
     w = np.asarray(weights, dtype=float)
     pts = np.asarray(points, dtype=float)
@@ -71,25 +73,42 @@ def zero_moment_omega(
         return 0.0
     side = -1.0 if x0 > 0 else 1.0  # sign of the root
     lo, hi = (-math.inf, 0.0) if side < 0 else (0.0, math.inf)
+    m_lo, m_hi = (math.nan, -x0) if side < 0 else (-x0, math.nan)  # M(0) = -x0
+    slow, step = 0, math.inf  # steps in a row that shrank by less than half (linear progress)
     omega = omega0 if side * omega0 > 0 else side / max(float(np.abs(pts).max()), 1e-12)
     for _ in range(200):
         m, dm = _moment_and_slope(pts, w, omega)
-        if m > 0:
-            lo = omega
-        else:
-            hi = omega
         if m == 0.0:
             return omega
+        if m > 0:
+            lo, m_lo = omega, m
+        else:
+            hi, m_hi = omega, m
+        newton = omega - m / dm if dm < 0 else math.nan
+        if abs(newton - omega) <= tol * max(1.0, abs(omega)):
+            return newton  # a step below the tolerance (also when it falls on the bracket)
         if math.isinf(lo) or math.isinf(hi):
             nxt = omega * 2.0
-        else:
-            nxt = omega - m / dm if dm < 0 else 0.5 * (lo + hi)
-            if not lo < nxt < hi:
-                nxt = 0.5 * (lo + hi)
+        elif slow >= 3:  # Newton crawling (a kink near a support point): halve the bracket
+            nxt, slow = 0.5 * (lo + hi), 0
+        elif lo < newton < hi:
+            nxt = newton
+        else:  # Newton overshot the bracket: its secant point if well inside, else the middle
+            nxt = _secant_or_middle(lo, m_lo, hi, m_hi)
         if abs(nxt - omega) <= tol * max(1.0, abs(omega)):
             return nxt
-        omega = nxt
+        slow = slow + 1 if abs(nxt - omega) > 0.5 * step else 0
+        step, omega = abs(nxt - omega), nxt
     return omega
+
+
+def _secant_or_middle(lo: float, m_lo: float, hi: float, m_hi: float) -> float:
+    w = hi - lo
+    if m_lo > 0 > m_hi:
+        c = lo + m_lo * w / (m_lo - m_hi)
+        if lo + 0.01 * w < c < hi - 0.01 * w:
+            return c
+    return 0.5 * (lo + hi)
 
 
 def rotation_centre(points: np.ndarray, pressure: np.ndarray) -> tuple[float, float]:

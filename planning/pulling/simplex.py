@@ -218,7 +218,39 @@ class MomentSimplex:
         """max objective . p over the feasible set, warm-started from the current basis."""
         cost = np.zeros(self.m + 5)
         cost[: self.m] = objective
+        self._cost = cost
         return self._iterate(cost)
+
+    def duals(self) -> np.ndarray:
+        """Multipliers [pi_1, pi_x, pi_y] of the three rows for the last objective maximised
+        (optimal for it at its solution; any vector is a valid input of `upper_bound`)."""
+        cost = getattr(self, "_cost", np.zeros(self.m + 5))
+        cb = [float(cost[j]) for j in self.basis]
+        bi = self.binv
+        return np.array([cb[0] * bi[c] + cb[1] * bi[3 + c] + cb[2] * bi[6 + c] for c in range(3)])
+
+    def upper_bounds(self, objective: np.ndarray, pi: np.ndarray, x: np.ndarray,
+                     y: np.ndarray, ub: np.ndarray) -> np.ndarray:
+        """Upper bounds on max objective_k . p, one per row k of (objective, x, y, ub): the m
+        caller columns changed to row k's (weak LP duality with the multipliers pi).
+
+        For fixed pi_x, pi_y the dual min over pi_1 of pi . b + sum_i ub_i (d_i - pi_1)_+,
+        d_i = objective_i - pi_x x_i - pi_y y_i, is a weighted quantile (the fractional knapsack):
+        pi_1 is the largest d at which the capacity above it reaches 1, and no lower than the d of
+        any unbounded column. No pivots; one sort per row.
+        """
+        d = np.asarray(objective, float) - pi[1] * x - pi[2] * y
+        d = np.where(ub > 0, d, -np.inf)  # columns fixed at zero do not count
+        unbounded = np.isinf(ub)
+        order = np.argsort(-d, axis=1)
+        ds = np.take_along_axis(d, order, axis=1)
+        cap = np.take_along_axis(np.where(unbounded, 1.0, ub), order, axis=1)
+        reach = np.minimum(np.argmax(np.cumsum(cap, axis=1) >= 1.0, axis=1), d.shape[1] - 1)
+        s = ds[np.arange(len(d)), reach]
+        s = np.maximum(s, np.max(np.where(unbounded, d, -np.inf), axis=1))
+        weight = np.where(unbounded | ~np.isfinite(d), 0.0, ub)
+        excess = weight * np.maximum(np.where(weight > 0, d, 0.0) - s[:, None], 0.0)
+        return pi[1] * self.b[1] + pi[2] * self.b[2] + s + excess.sum(axis=1)
 
     def update_columns(self, idx: list[int], x: np.ndarray, y: np.ndarray, ub: np.ndarray) -> None:
         """Change columns idx (positions and bounds), keeping a feasible basis.

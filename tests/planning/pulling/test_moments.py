@@ -91,3 +91,20 @@ def test_zero_moment_root(seed):
     omega = zero_moment_omega(pts, p)
     if omega != 0.0:
         assert abs(unit_moments(pts, omega) @ p) < 1e-10
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 10_000), start=st.sampled_from(["root", "near", "far"]))
+def test_zero_moment_root_from_any_start(seed, start):
+    """Started at the root itself (the warm start of the bound search), near it or far away, on
+    dense supports with kinks (a point close to the rotation centre)."""
+    rng = np.random.default_rng(seed)
+    pts = rng.uniform(-0.1, 0.1, (300, 2))
+    p = rng.dirichlet(np.full(300, 0.3))
+    ref = zero_moment_omega(pts, p)
+    if ref == 0.0:
+        return
+    omega0 = {"root": ref, "near": ref * (1 + 1e-6), "far": ref * 20.0}[start]
+    omega = zero_moment_omega(pts, p, omega0)
+    assert abs(unit_moments(pts, omega) @ p) < 1e-10
+    assert omega == pytest.approx(ref, rel=1e-9)
