@@ -85,8 +85,16 @@ def zero_moment_omega(
         else:
             hi, m_hi = omega, m
         newton = omega - m / dm if dm < 0 else math.nan
-        if abs(newton - omega) <= tol * max(1.0, abs(omega)):
-            return newton  # a step below the tolerance (also when it falls on the bracket)
+        small = tol * max(1.0, abs(omega))
+        if abs(newton - omega) <= small:
+            # a step below the tolerance: the root if the moment changes sign within it (a
+            # support point near the rotation centre makes |dm| huge far from the root)
+            probe = omega + (small if m > 0 else -small)
+            m_probe = _moment_and_slope(pts, w, probe)[0]
+            if (m_probe <= 0) if m > 0 else (m_probe >= 0):
+                return newton if min(omega, probe) <= newton <= max(omega, probe) else omega
+            lo, m_lo, hi, m_hi = (probe, m_probe, hi, m_hi) if m > 0 else (lo, m_lo, probe, m_probe)
+            newton = math.nan
         if math.isinf(lo) or math.isinf(hi):
             nxt = omega * 2.0
         elif slow >= 3:  # Newton crawling (a kink near a support point): halve the bracket

@@ -9,12 +9,16 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from planning.pulling.bounds import PullingBoundSolver, angular_velocity_bounds
+from planning.pulling.convergence import deviation_grid
+from planning.pulling.discretize import discretize
 from planning.pulling.literal_algorithm1 import (
     algorithm1_bounds,
     is_feasible_lp,
     moment_extreme_lp,
 )
+from planning.pulling.mit_pushing_dataset import contact_points, load_mit_objects
 from planning.pulling.moments import zero_moment_omega
+from planning.pulling.sweep import bound_sweep, contact_rotation
 
 
 def _case(seed: int, n: int | None = None):
@@ -189,3 +193,27 @@ def test_errors():
         angular_velocity_bounds(np.zeros((0, 2)), np.zeros(2))
     with pytest.raises(ValueError):
         angular_velocity_bounds(pts, pts.mean(axis=0), pressure_max=-1.0)
+
+
+def test_mit_rect1_sweep_ends_are_feasible_edges_on_clp():
+    """Table 2.1's MIT rect1 (first contact, U = 2 / N): at deviation 22.5 degrees a support point
+    sits on the axis at the rotation centre, where the moment's slope is huge; a root finder that
+    stopped on its tiny Newton step there gave -16.67 rad/m, infeasible on Clp (the edge is
+    -14.04). Every end of the sweep must be feasible just inside and infeasible just outside."""
+    region = load_mit_objects()["rect1"]
+    contact = contact_points(region, 10)[0]
+    cop = (2.0 / 3.0) * region.centroid + (1.0 / 3.0) * contact
+    pts = discretize(region, 0.004)
+    cap = 2.0 / len(pts)
+    grid = deviation_grid(201)
+    devs = grid[(grid >= 0) & (grid <= np.pi / 2 + 1e-12)][:26]
+    b = bound_sweep(region, pts, contact, cop, devs, cap)
+    for k in (0, 12, 25):
+        psi = contact_rotation(contact, cop, float(devs[k]))
+        rot = np.array([[np.cos(psi), -np.sin(psi)], [np.sin(psi), np.cos(psi)]])
+        p, c = (pts - contact) @ rot.T, rot @ (cop - contact)
+        chords = region.translated(-contact).line_chords(np.array([np.cos(psi), -np.sin(psi)]))
+        lo, hi = b[k]
+        inside = [is_feasible_lp(p, c, w, cap, chords) for w in (lo + 1e-5, hi - 1e-5)]
+        outside = [is_feasible_lp(p, c, w, cap, chords) for w in (lo - 1e-3, hi + 1e-3)]
+        assert inside == [True, True] and outside == [False, False]

@@ -108,3 +108,23 @@ def test_zero_moment_root_from_any_start(seed, start):
     omega = zero_moment_omega(pts, p, omega0)
     assert abs(unit_moments(pts, omega) @ p) < 1e-10
     assert omega == pytest.approx(ref, rel=1e-9)
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 100_000))
+def test_zero_moment_root_is_a_sign_change_on_a_lattice(seed):
+    """Support points on the pull-line's normal (y = 0) make the moment jump where the rotation
+    centre passes one; the answer must still be where the moment changes sign (the case where
+    the slope is huge, a point a hair off the axis, is `test_mit_rect1_...` in test_bounds)."""
+    rng = np.random.default_rng(seed)
+    g = np.arange(-10, 11) * 0.004
+    pts = np.array([(x, y) for x in g for y in g[10:]])  # y >= 0, a row on y = 0
+    p = np.zeros(len(pts))
+    idx = rng.choice(len(pts), int(rng.integers(2, 40)), replace=False)
+    p[idx] = rng.dirichlet(np.full(len(idx), 0.5))
+    omega = zero_moment_omega(pts, p)
+    if omega == 0.0:
+        return
+    eps = 1e-9 * max(1.0, abs(omega))
+    before, after = unit_moments(pts, omega - eps) @ p, unit_moments(pts, omega + eps) @ p
+    assert before >= -1e-12 and after <= 1e-12
