@@ -22,7 +22,9 @@ interval, up to 10 % beyond). Any further interval lies where the extra points a
 each end the search tests the rotation centres x_r of a grid along the axis's segments inside
 the object (the support points' spacing apart), beyond that end; from the outermost feasible one
 it finds that interval's end, and repeats. The bounds are then the hull of the feasible set, up
-to intervals whose rotation centres fall between two grid points.
+to intervals whose rotation centres fall between two grid points. A grid point costs an LP only
+when the last LP's multipliers cannot already certify it infeasible (weak duality,
+`MomentSimplex.upper_bounds`), which on Table 2.1 is almost never.
 """
 
 from __future__ import annotations
