@@ -9,7 +9,6 @@ measurement is held between packets: a consumer that needs fresh data checks `st
 
 import dataclasses as dc
 import math
-from collections import deque
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -91,6 +90,23 @@ class _Packet:
     measurement: PoseMeasurement
 
 
+@dc.dataclass(frozen=True)
+class _SourceState:
+    """The simulated source's state: packets in flight (body index, packet) in release order,
+    the last delivered measurement of each body, and the packet counters."""
+
+    pending: tuple[tuple[int, _Packet], ...]
+    last: tuple[PoseMeasurement, ...]
+    sent: int = 0
+    dropped: int = 0
+
+    def __deepcopy__(self, memo: dict) -> "_SourceState":
+        """The state itself: it is immutable and `_sample` sets a new one. Drake clones an
+        abstract state (a deep copy) at every event; copying the 32 measurements and the
+        packets in flight was a quarter of a Word-IcRa closed-loop run's time (cProfile)."""
+        return self
+
+
 class SimulatedOptiTrack(LeafSystem):
     """Samples `body_poses` periodically and publishes `<body>.pose_measured` ports.
 
@@ -117,7 +133,7 @@ class SimulatedOptiTrack(LeafSystem):
                 f"{name}.pose_measured",
                 alloc=lambda: AbstractValue.Make(PoseMeasurement()),
                 calc=lambda context, output, i=i: output.set_value(
-                    context.get_abstract_state(self._state_index).get_value()["last"][i]
+                    context.get_abstract_state(self._state_index).get_value().last[i]
                 ),
                 prerequisites_of_calc={self.abstract_state_ticket(self._state_index)},
             )
@@ -125,9 +141,8 @@ class SimulatedOptiTrack(LeafSystem):
             period_sec=self._period, offset_sec=0.0, update=self._sample
         )
 
-    def _initial_state(self) -> dict:
-        n = len(self._config.bodies)
-        return {"pending": deque(), "last": [PoseMeasurement()] * n, "sent": 0, "dropped": 0}
+    def _initial_state(self) -> _SourceState:
+        return _SourceState(pending=(), last=(PoseMeasurement(),) * len(self._config.bodies))
 
     def _noisy(self, X_WB: RigidTransform, rng: np.random.Generator) -> RigidTransform:
         c = self._config
@@ -139,32 +154,31 @@ class SimulatedOptiTrack(LeafSystem):
     def _sample(self, context: Context, state: State) -> None:
         t = context.get_time()
         old = context.get_abstract_state(self._state_index).get_value()
-        new = {
-            "pending": deque(old["pending"]),
-            "last": list(old["last"]),
-            "sent": old["sent"],
-            "dropped": old["dropped"],
-        }
+        pending, last = list(old.pending), list(old.last)
+        sent, dropped = old.sent, old.dropped
         k = round(t / self._period)
         rng = np.random.default_rng([self._config.seed, k])
         poses = self.get_input_port().Eval(context)
         release = t + self._latency_steps * self._period
         for i, body in enumerate(self._body_indices):
-            new["sent"] += 1
+            sent += 1
             if rng.random() < self._config.dropout_probability:
-                new["dropped"] += 1
+                dropped += 1
                 continue
             measured = PoseMeasurement(self._noisy(poses[body], rng), t)
-            new["pending"].append((i, _Packet(release, measured)))
-        while new["pending"] and new["pending"][0][1].release_time <= t + 1e-9:
-            i, packet = new["pending"].popleft()
-            new["last"][i] = packet.measurement
+            pending.append((i, _Packet(release, measured)))
+        delivered = 0
+        while delivered < len(pending) and pending[delivered][1].release_time <= t + 1e-9:
+            i, packet = pending[delivered]
+            last[i] = packet.measurement
+            delivered += 1
+        new = _SourceState(tuple(pending[delivered:]), tuple(last), sent, dropped)
         state.get_mutable_abstract_state(self._state_index).set_value(new)
 
     def packet_counts(self, context: Context) -> tuple[int, int]:
         """(packets sampled, packets dropped) so far, from this system's context."""
         s = context.get_abstract_state(self._state_index).get_value()
-        return s["sent"], s["dropped"]
+        return s.sent, s.dropped
 
 
 def apply_pose_source_config(

@@ -163,3 +163,32 @@ def test_meshcat_listens_on_localhost_only():
     assert listening, f"nothing listens on port {port}"
     loopback = {"0100007F", "00000000000000000000000001000000"}
     assert set(listening) <= loopback, listening
+
+
+def test_optitrack_context_clones_are_independent():
+    """Drake clones abstract state at every event; the source's state is shared, not copied,
+    so advancing one context must leave a clone of it untouched."""
+    plant = _plant_with_box()
+    builder = DiagramBuilder()
+    truth = builder.AddSystem(_MovingBody(plant.num_bodies()))
+    source = builder.AddSystem(SimulatedOptiTrack(plant, SimOptiTrack(
+        bodies=["box"], rate_hz=100.0, latency=0.02, dropout_probability=0.2, seed=4)))
+    builder.Connect(truth.get_output_port(), source.get_input_port())
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    simulator.AdvanceTo(0.2)
+    port = source.GetOutputPort("box.pose_measured")
+    clone = simulator.get_context().Clone()
+    held = port.Eval(source.GetMyContextFromRoot(clone))
+    counts = source.packet_counts(source.GetMyContextFromRoot(clone))
+    simulator.AdvanceTo(0.5)
+    mine = source.GetMyContextFromRoot(simulator.get_context())
+    assert port.Eval(source.GetMyContextFromRoot(clone)).stamp == held.stamp
+    assert source.packet_counts(source.GetMyContextFromRoot(clone)) == counts
+    replay = Simulator(diagram, clone)
+    replay.AdvanceTo(0.5)
+    again = source.GetMyContextFromRoot(replay.get_context())
+    assert port.Eval(again).stamp == port.Eval(mine).stamp > held.stamp
+    np.testing.assert_array_equal(port.Eval(again).pose.GetAsMatrix4(),
+                                  port.Eval(mine).pose.GetAsMatrix4())
+    assert source.packet_counts(again) == source.packet_counts(mine) != counts
