@@ -103,7 +103,8 @@ class _SourceState:
     def __deepcopy__(self, memo: dict) -> "_SourceState":
         """The state itself: it is immutable and `_sample` sets a new one. Drake clones an
         abstract state (a deep copy) at every event; copying the 32 measurements and the
-        packets in flight was a quarter of a Word-IcRa closed-loop run's time (cProfile)."""
+        packets in flight took 4.5 of the 19.6 s outside planning in Word-IcRa's first
+        simulated minute (53.6 -> 49.1 s wall)."""
         return self
 
 
