@@ -106,9 +106,8 @@ class PullingBoundSolver:
             xr = np.where(omega != 0.0, -1.0 / omega, np.inf)
         inside = np.array([math.isfinite(v) and self._rc_inside(float(v)) for v in xr])
         xr_on = np.where(inside, xr, 0.0)
-        # rot.T @ [x_r, 0]
-        return xr_on * self.rot[0, 0], xr_on * self.rot[0, 1], np.where(inside, self.cap, 0.0), \
-            np.abs(xr_on)
+        vx, vy = xr_on * self.rot[0, 0], xr_on * self.rot[0, 1]  # rot.T @ [x_r, 0]
+        return vx, vy, np.where(inside, self.cap, 0.0), np.abs(xr_on)
 
     def _columns(self, omega: np.ndarray) -> tuple[np.ndarray, ...]:
         """Rows (x, y, ub, objective of Mmax) of all LP columns, one row per omega."""
