@@ -35,7 +35,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from planning.pulling.moments import unit_moments, zero_moment_omega
+from planning.pulling.moments import secant_or_middle, unit_moments, zero_moment_omega
 from planning.pulling.simplex import InfeasibleError, MomentSimplex
 
 Segments = Sequence[tuple[float, float]]
@@ -82,7 +82,7 @@ class PullingBoundSolver:
         # one LP per objective sense: each warm-starts from its own last optimum, which at the
         # neighbouring omega or orientation is a few pivots away (the other sense's is not)
         self.lps = {1.0: lp, -1.0: copy.deepcopy(lp)}
-        self.ub = np.full(n, self.cap)
+        self.ub = ub[:n]
         self.spacing = _median_spacing(pts)
 
     # ------------------------------------------------------------------ evaluation of Mmax / Mmin
@@ -159,7 +159,7 @@ class PullingBoundSolver:
             elif t_inf is None:
                 cand, step = t_feas + step, 2.0 * step
             else:
-                cand = _secant_or_bisect(t_feas, f_feas, t_inf, f_inf)
+                cand = secant_or_middle(t_feas, f_feas, t_inf, f_inf, 0.05)
             f, guess = evaluate(cand)
             if f >= 0:
                 t_feas, f_feas = max(t_feas, cand), f
@@ -247,16 +247,6 @@ class PullingBoundSolver:
             if sense * self._moment_extreme(cand, -sense)[0] <= 0:
                 return cand
         return None
-
-
-def _secant_or_bisect(a: float, fa: float | None, b: float, fb: float | None) -> float:
-    """Secant point of the bracket [a, b] if it falls well inside, else the midpoint."""
-    if fa is not None and fb is not None and fa > fb:
-        c = a + fa * (b - a) / (fa - fb)
-        w = b - a
-        if a + 0.05 * w < c < b - 0.05 * w:
-            return c
-    return 0.5 * (a + b)
 
 
 def _median_spacing(points: np.ndarray) -> float:

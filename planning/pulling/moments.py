@@ -90,7 +90,7 @@ def zero_moment_omega(
             # a step below the tolerance: the root if the moment changes sign within it (a
             # support point near the rotation centre makes |dm| huge far from the root)
             probe = omega + (small if m > 0 else -small)
-            m_probe = _moment_and_slope(pts, w, probe)[0]
+            m_probe = float(unit_moments(pts, probe) @ w)
             if (m_probe <= 0) if m > 0 else (m_probe >= 0):
                 return newton if min(omega, probe) <= newton <= max(omega, probe) else omega
             lo, m_lo, hi, m_hi = (probe, m_probe, hi, m_hi) if m > 0 else (lo, m_lo, probe, m_probe)
@@ -102,7 +102,7 @@ def zero_moment_omega(
         elif lo < newton < hi:
             nxt = newton
         else:  # Newton overshot the bracket: its secant point if well inside, else the middle
-            nxt = _secant_or_middle(lo, m_lo, hi, m_hi)
+            nxt = secant_or_middle(lo, m_lo, hi, m_hi, 0.01)
         if abs(nxt - omega) <= tol * max(1.0, abs(omega)):
             return nxt
         slow = slow + 1 if abs(nxt - omega) > 0.5 * step else 0
@@ -110,13 +110,16 @@ def zero_moment_omega(
     return omega
 
 
-def _secant_or_middle(lo: float, m_lo: float, hi: float, m_hi: float) -> float:
-    w = hi - lo
-    if m_lo > 0 > m_hi:
-        c = lo + m_lo * w / (m_lo - m_hi)
-        if lo + 0.01 * w < c < hi - 0.01 * w:
+def secant_or_middle(a: float, fa: float | None, b: float, fb: float | None,
+                     margin: float) -> float:
+    """Secant point of the bracket [a, b] of a decreasing function (fa > 0 > fb) if it falls
+    more than `margin` of the bracket inside it, else the middle; None: a value not known."""
+    if fa is not None and fb is not None and fa > fb:
+        w = b - a
+        c = a + fa * w / (fa - fb)
+        if a + margin * w < c < b - margin * w:
             return c
-    return 0.5 * (lo + hi)
+    return 0.5 * (a + b)
 
 
 def rotation_centre(points: np.ndarray, pressure: np.ndarray) -> tuple[float, float]:

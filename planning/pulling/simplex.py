@@ -49,6 +49,7 @@ class MomentSimplex:
         self.status = np.zeros(m + 5, dtype=np.int8)
         self.sign = np.where(self.ub > 0, 1.0, 0.0)
         self.basis = [m, m + 1, m + 2]
+        self._cost = np.zeros(m + 5)  # the last objective maximised (see duals)
         for j in self.basis:
             self._set_status(j, _BASIC)
         self._refactor()
@@ -160,10 +161,14 @@ class MomentSimplex:
         self.xb[leave] = value
         self.binv = _inverse3([(1.0, float(self.x[i]), float(self.y[i])) for i in self.basis])
 
-    def _score(self, cost: np.ndarray) -> np.ndarray:
+    def _multipliers(self, cost: np.ndarray) -> list[float]:
+        """[pi_1, pi_x, pi_y] of the current basis for `cost` (c_B B^-1)."""
         cb = [float(cost[j]) for j in self.basis]
         bi = self.binv
-        pi = [cb[0] * bi[c] + cb[1] * bi[3 + c] + cb[2] * bi[6 + c] for c in range(3)]
+        return [cb[0] * bi[c] + cb[1] * bi[3 + c] + cb[2] * bi[6 + c] for c in range(3)]
+
+    def _score(self, cost: np.ndarray) -> np.ndarray:
+        pi = self._multipliers(cost)
         return self.sign * (cost - pi[1] * self.x - pi[2] * self.y - pi[0])
 
     def _iterate(self, cost: np.ndarray, max_pivots: int = 200000) -> float:
@@ -223,11 +228,8 @@ class MomentSimplex:
 
     def duals(self) -> np.ndarray:
         """Multipliers [pi_1, pi_x, pi_y] of the three rows for the last objective maximised
-        (optimal for it at its solution; any vector is a valid input of `upper_bound`)."""
-        cost = getattr(self, "_cost", np.zeros(self.m + 5))
-        cb = [float(cost[j]) for j in self.basis]
-        bi = self.binv
-        return np.array([cb[0] * bi[c] + cb[1] * bi[3 + c] + cb[2] * bi[6 + c] for c in range(3)])
+        (optimal for it at its solution; any vector is a valid input of `upper_bounds`)."""
+        return np.array(self._multipliers(self._cost))
 
     def upper_bounds(self, objective: np.ndarray, pi: np.ndarray, x: np.ndarray,
                      y: np.ndarray, ub: np.ndarray) -> np.ndarray:
