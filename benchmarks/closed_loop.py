@@ -9,8 +9,9 @@ planner's seed k, for at most the scenario's 30 simulated minutes, without a rep
 succeeds when every block is at its goal (true poses). Writes
 benchmarks/results/closed-loop.json, replacing only the rows of the problems run. Trials are
 tasks of `systems.sweep` ({problem, trial}), resumable from benchmarks/results/closed_loop.jsonl;
-each is a 30-minute simulation (the receding executor plans for a CPU-time budget per push,
-so its results do not depend on the load; ILS replanning has a wall-clock budget).
+each is a 30-minute simulation (word-icra-receding plans for a budget of Box2D steps per
+push, so a trial is reproducible and does not depend on the load; ILS replanning has a
+wall-clock budget).
 """
 
 import argparse

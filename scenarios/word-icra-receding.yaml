@@ -7,7 +7,12 @@
 base: word-icra.yaml
 execution:
   method: receding
+  # Plan each push for 15,000 steps of the Box2D rollout simulator per attempt (~1 CPU s
+  # on the development machine) rather than for 1 CPU s itself: a CPU-time budget gets a
+  # different number of rollouts on every run, and a 30-minute trial was not reproducible
+  # at a fixed seed (session 16, README).
   replan_time_limit: 1.0
+  replan_steps: 15000
   # Execute the next action if the plan predicts a lower cost at its end than now (in
   # Box2D the executor then spends its pushes as ILS does; "next" is measured slower).
   receding_rule: final
@@ -46,6 +51,12 @@ execution:
   # Session 14, 5 trials: 97.5 % at goal, 2 of 5 solved, every trial ended by 1,684 s,
   # against 93.1 %, 2 of 5 without it (README).
   offset_spread: 0.2
+  # End the run only when the average of 10 pose frames puts every block 0.3 mm inside its
+  # tolerance (the average's noise: 0.16 mm); until then the plans are those without it.
+  # Session 14: three of five trials stopped on a measured goal with a block truly
+  # 3.03-3.12 mm from its cell.
+  stop_margin: 0.0003
+  confirm_frames: 10
 # A 10 ms plant step instead of sorting-32.yaml's 20 ms: at 20 ms the fence's contact with
 # an 11 g block resolves in jumps (a 3 mm face-on push moved a block 5.4 mm along, 5 mm
 # sideways and turned it 0.16 rad in one step), which a 3 mm goal tolerance cannot absorb;

@@ -121,6 +121,9 @@ class Box2DPushSim:
                                          friction=self.params.contact_friction)
         self._poses = np.zeros((len(sizes), 3))
         self._dirty = True
+        # Box2D time steps of every push so far (planning.rearrangement.receding's
+        # deterministic budget counts these).
+        self.steps_taken = 0
 
     def _create_block(self, ground: b2.body, size: np.ndarray, index: int) -> b2.body:
         body = self.world.CreateDynamicBody(position=self._park_spot(index), userData=index)
@@ -181,6 +184,7 @@ class Box2DPushSim:
         self.pusher.linearVelocity = (direction[0] * speed, direction[1] * speed)
         n_steps = max(1, int(round(distance * s / STEP_TRAVEL)))
         result = self._run(n_steps)
+        self.steps_taken += n_steps + 1  # the pushes' steps and the first, contact-making one
         self.pusher.linearVelocity = (0.0, 0.0)
         self.pusher.transform = ((-PARK_SPACING, -PARK_SPACING), 0.0)
         self._poses = result.states[-1].copy()

@@ -27,6 +27,7 @@ mattered less: it was kept before 17 of those 300 pushes.
 import dataclasses as dc
 import math
 import time
+from collections.abc import Callable
 
 import numpy as np
 
@@ -153,7 +154,8 @@ def warm_start(ctx: SearchContext, poses: np.ndarray, evaluation: Evaluation,
 PLANNING_CLOCK = time.thread_time
 """The clock of the ILS budget: CPU seconds of the planning thread, so that a push gets the
 same search whatever else runs on the machine (a wall-clock budget gave a trial on a shared
-machine 30-50 % of the search it asked for)."""
+machine 30-50 % of the search it asked for). A `step_budget` replaces it by a count of the
+simulator's Box2D steps, which makes a plan the same on any machine."""
 HORIZON = 20
 """Actions of the previous plan's remainder that are re-simulated from the measured state
 before every push (the rest is kept as predicted, or dropped): replaying a whole Word-IcRa
@@ -169,8 +171,8 @@ def receding_step(instance: Instance, poses: np.ndarray, remainder: tuple[Step, 
                   horizon: int = HORIZON, tolerance: float | None = None,
                   fallback_rule: str | None = None, keep_placed: float = 0.0,
                   min_distance: float = 0.0, keep_clear: float = 0.0,
-                  dislodge: float = 0.0, offset_spread: float = OFFSET_SPREAD
-                  ) -> RecedingDecision:
+                  dislodge: float = 0.0, offset_spread: float = OFFSET_SPREAD,
+                  step_budget: int = 0) -> RecedingDecision:
     """The next action of the receding-horizon ILS executor from measured `poses` (module
     docstring), with `remainder` the previous plan's unexecuted steps (the first `horizon`
     of them re-simulated; the rest kept if the re-simulation tracks the plan within
@@ -181,7 +183,10 @@ def receding_step(instance: Instance, poses: np.ndarray, remainder: tuple[Step, 
     not move blocks at goal (nor, with `keep_clear`, push blocks against them); if none of
     the `attempts` finds an action, one more plan may.
     No plan has a push shorter than `min_distance` (SearchContext.min_distance); `dislodge`
-    and `offset_spread` are SearchContext's."""
+    and `offset_spread` are SearchContext's. With `step_budget` > 0 each attempt's ILS gets
+    that many of the simulator's Box2D steps (`sim.steps_taken`) instead of `time_limit`:
+    a decision is then a function of its inputs alone (the CPU time a search gets varies
+    with the machine, and over a 30-minute run that changed which blocks ended at goal)."""
     for name in (rule, fallback_rule or rule):
         if name not in RULES:
             raise ValueError(f"unknown rule '{name}'; expected one of {RULES}")
@@ -196,11 +201,12 @@ def receding_step(instance: Instance, poses: np.ndarray, remainder: tuple[Step, 
     warm = warm_start(SearchContext(instance, sim, rng, math.inf, keep_placed=keep_placed,
                                     min_distance=min_distance, keep_clear=keep_clear),
                       poses, evaluation, tuple(remainder), horizon, tolerance)
+    clock, budget = planning_clock(sim, time_limit, step_budget)
     fallback = None
     for attempt, keep in enumerate([keep_placed] * attempts + ([0.0] if keep_placed else [])):
         kept = warm if attempt == 0 else []
-        ctx = SearchContext(instance, sim, rng, PLANNING_CLOCK() + time_limit,
-                            clock=PLANNING_CLOCK, keep_placed=keep, min_distance=min_distance,
+        ctx = SearchContext(instance, sim, rng, clock() + budget,
+                            clock=clock, keep_placed=keep, min_distance=min_distance,
                             keep_clear=keep_clear if keep else 0.0, dislodge=dislodge,
                             offset_spread=offset_spread)
         steps = iterated_local_search(ctx, poses, kept).steps
@@ -212,6 +218,17 @@ def receding_step(instance: Instance, poses: np.ndarray, remainder: tuple[Step, 
                 and satisfies(steps, fallback_rule, evaluation.cost)):
             fallback = decision
     return fallback or RecedingDecision(None, (), evaluation.cost, 0)
+
+
+def planning_clock(sim: PushSimulator, time_limit: float, step_budget: int
+                   ) -> tuple[Callable[[], float], float]:
+    """The clock of an attempt's ILS and its budget on it: the simulator's Box2D steps and
+    `step_budget` if that is positive, else PLANNING_CLOCK and `time_limit`."""
+    if step_budget <= 0:
+        return PLANNING_CLOCK, time_limit
+    if not hasattr(sim, "steps_taken"):
+        raise ValueError("a step budget needs a simulator that counts its steps")
+    return (lambda: float(sim.steps_taken)), float(step_budget)
 
 
 def satisfies(steps: list[Step], rule: str, cost: float) -> bool:

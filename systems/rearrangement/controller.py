@@ -266,6 +266,11 @@ class PushRearrangementController(LeafSystem):
         self._instance = planning_instance(
             instance, shrunk, (execution.goal_margin + execution.aim_margin) / length_unit,
             execution.miss_penalty / length_unit)
+        # The stop test and the planner once its own goal holds: stop_margin further in.
+        stop = (execution.goal_margin + execution.stop_margin) / length_unit
+        self._stop = planning_instance(instance, shrunk, stop, 0.0).objective
+        self._end_game = planning_instance(instance, shrunk, stop + execution.aim_margin
+                                           / length_unit, execution.miss_penalty / length_unit)
         self._execution = execution
         self._unit = length_unit
         self._sim = make_simulator(instance)  # scratch: set_state() resets it before each use
@@ -348,18 +353,24 @@ class PushRearrangementController(LeafSystem):
             s = dc.replace(s, stale_plans=s.stale_plans + 1)
         else:
             s = self._sample_overshoot(s, poses)
-        # Done when the tolerances less goal_margin hold, on the average of confirm_frames
-        # frames (the planner's own goal test is tighter by aim_margin).
+        # Done when the tolerances less goal_margin and stop_margin hold, on the average of
+        # confirm_frames frames once one frame is within them less goal_margin alone (the
+        # planner's own goal test is tighter by aim_margin).
         if self._finish.evaluate(poses).success:
             if e.confirm_frames > 1 and not s.confirming and not stale:
                 return dc.replace(s, confirming=True)
-            return dc.replace(s, phase="done", reason="goal reached (measured)")
+            if self._stop.evaluate(poses).success:
+                return dc.replace(s, phase="done", reason="goal reached (measured)")
         s = dc.replace(s, confirming=False)
-        evaluation = self._instance.objective.evaluate(poses)
+        instance = self._instance
+        evaluation = instance.objective.evaluate(poses)
+        if evaluation.success:  # the planner's goal holds, the stop test does not
+            instance = self._end_game
+            evaluation = instance.objective.evaluate(poses)
         at_goal = self._goal.evaluate(poses).at_goal
         if s.pushes >= self._execution.max_pushes:
             return dc.replace(s, phase="done", reason="max_pushes reached")
-        return self._plan(s, t, poses, evaluation, int(np.sum(at_goal)))
+        return self._plan(s, t, poses, evaluation, int(np.sum(at_goal)), instance)
 
     def _collect_frame(self, context: Context, s: ControllerState) -> ControllerState:
         """`s` with the pose ports' current frame added to its frames if it is new and was
@@ -387,13 +398,14 @@ class PushRearrangementController(LeafSystem):
         return None
 
     def _plan(self, s: ControllerState, t: float, poses: np.ndarray, evaluation,
-              at_goal: int) -> ControllerState:
+              at_goal: int, instance: Instance) -> ControllerState:
         e = self._execution
         wall = time.perf_counter()
         if e.method == "receding":
             rule, fallback = receding_rules(e, at_goal)
-            decision = receding_step(self._instance, poses, s.remainder,
+            decision = receding_step(instance, poses, s.remainder,
                                      seed=[e.seed, s.planned], time_limit=e.replan_time_limit,
+                                     step_budget=e.replan_steps,
                                      sim=self._sim, rule=rule, fallback_rule=fallback,
                                      keep_placed=self._keep_placed if at_goal
                                      >= e.keep_placed_from else 0.0,
@@ -402,7 +414,7 @@ class PushRearrangementController(LeafSystem):
                                      offset_spread=e.offset_spread)
             step, s = decision.step, dc.replace(s, remainder=decision.remainder)
         else:
-            step = next_step(self._instance, poses, e.method or None, seed=[e.seed, s.planned],
+            step = next_step(instance, poses, e.method or None, seed=[e.seed, s.planned],
                              time_limit=e.replan_time_limit, sim=self._sim,
                              min_distance=e.min_push / self._unit)
         seconds = time.perf_counter() - wall

@@ -68,6 +68,12 @@ class PushExecution:
     # ILS and receding: seconds of planning before each push (ILS: wall-clock; receding:
     # CPU seconds of the planning thread, per attempt).
     replan_time_limit: float = 2.0
+    # receding: Box2D steps of the rollout simulator per attempt instead of
+    # replan_time_limit (0: the CPU-time budget). A CPU-time budget gets a different number
+    # of rollouts on each run, so a 30-minute trial was not reproducible at a fixed seed;
+    # with a step budget it is. ~15,000 steps are ~1 CPU s of Word-IcRa planning on the
+    # development machine (8,900-23,900 per CPU s measured over a game, early to late).
+    replan_steps: int = 0
     # receding: when the plan's next action is executed: "next", if the plan predicts a
     # lower cost right after it than now; "final", if it predicts a lower cost at its end.
     receding_rule: str = "next"
@@ -129,6 +135,13 @@ class PushExecution:
     # tolerance is knocked out by the next push nearby); the run still ends when the
     # measured poses are within the tolerance less goal_margin.
     aim_margin: float = 0.0
+    # The run ends only when the measured poses (the average of confirm_frames frames) are
+    # within each tolerance less goal_margin and this, m; while they are within the
+    # planner's tolerances but not these, the controller plans to these. Unlike
+    # goal_margin, it changes nothing before the first measured goal, so that the pose
+    # source's noise does not end a run with a block just outside (session 14: three of
+    # five trials ended with a block truly 3.03-3.12 mm from its cell).
+    stop_margin: float = 0.0
     # Added to the planner's cost for each block outside its (planning) tolerance, m: the
     # planner then counts blocks at goal as well as their distances, so a push that knocks
     # a placed block out costs this much more. 0: the thesis' Dist(x).
@@ -192,6 +205,7 @@ class PushExecution:
 
     __checks__ = {"method": one_of("", "ils", "egreedy", "receding"),
                   "receding_rule": one_of("next", "final"), "replan_time_limit": POSITIVE,
+                  "replan_steps": NON_NEGATIVE_INT, "stop_margin": NON_NEGATIVE,
                   "detours_until": NON_NEGATIVE_INT,
                   "min_push": NON_NEGATIVE, "receding_min_push": NON_NEGATIVE,
                   "seed": SEED, "push_speed": POSITIVE,

@@ -135,6 +135,47 @@ def test_the_planning_budget_is_measured_on_the_planning_clock(tmp_path, monkeyp
     assert 0 < len(readings) <= 2 * (1 + 4)  # per attempt: the deadline, then <= 4 checks
 
 
+def test_a_step_budget_makes_a_decision_a_function_of_its_inputs(monkeypatch):
+    """With step_budget, a decision does not depend on how much CPU time the search got:
+    with the CPU clock made to race (a second per reading, which would end a time budget at
+    once) two calls from the same state and seed plan the same pushes, and each attempt
+    stops within one rollout of its budget (Box2DPushSim.steps_taken)."""
+    readings = []
+    monkeypatch.setattr(receding, "PLANNING_CLOCK",
+                        lambda: float(readings.append(None) or len(readings)))
+    instance = make_instance(load_problem("word-icra"))  # not solved within the budget
+    decisions, used = [], []
+    for _ in range(2):
+        sim = Box2DPushSim(instance.sizes, tuple(instance.pusher_size))
+        decisions.append(receding_step(instance, instance.initial, seed=3, sim=sim,
+                                       attempts=1, step_budget=3000, rule="final"))
+        used.append(sim.steps_taken)
+    assert not readings  # the CPU clock is never read
+    first, second = decisions
+    assert first.step is not None and len(first.remainder) == len(second.remainder)
+    for a, b in zip((first.step, *first.remainder), (second.step, *second.remainder),
+                    strict=True):
+        assert all(np.array_equal(x, y) for x, y in zip(dc.astuple(a.action),
+                                                         dc.astuple(b.action), strict=True))
+        assert np.array_equal(a.state, b.state)
+    # One rollout past the budget at most: the longest push, in steps of 0.1 internal units
+    # (the block side is 4), and its first step.
+    params, scale = instance.params, 4.0 / float(np.max(instance.sizes))
+    longest = math.ceil(max(params.greedy_distance, params.random_distance) * scale / 0.1) + 1
+    assert used[0] == used[1] and 3000 <= used[0] <= 3000 + longest
+    with pytest.raises(ValueError, match="counts its steps"):
+        receding_step(instance, instance.initial, sim=SimpleNamespace(), step_budget=10)
+
+
+def test_box2d_counts_the_steps_of_its_pushes():
+    sim = Box2DPushSim(np.array([[4.0, 4.0]]), (0.5, 3.0))
+    sim.set_state(np.zeros((1, 3)))
+    assert sim.steps_taken == 0
+    sim.push(np.array([-3.0, 0.0]), np.array([1.0, 0.0]), 2.0)  # 20 steps of 0.1
+    sim.push(np.array([-3.0, 0.0]), np.array([1.0, 0.0]), 0.5)
+    assert sim.steps_taken == (20 + 1) + (5 + 1)
+
+
 def test_free_start_moves_a_taken_pre_push_pose_back_like_the_top_contact_retry():
     from planning.rearrangement.receding import RETRY_SHIFT, free_start
 

@@ -112,6 +112,8 @@ def test_shipped_closed_loop_scenarios_load():
     ("problem: sorting-32\nexecution:\n  miss_penalty: -0.001\n", "execution.miss_penalty"),
     ("problem: sorting-32\nexecution:\n  goal_margin: -1\n", "execution.goal_margin"),
     ("problem: sorting-32\nexecution:\n  aim_margin: -1\n", "execution.aim_margin"),
+    ("problem: sorting-32\nexecution:\n  stop_margin: -1\n", "execution.stop_margin"),
+    ("problem: sorting-32\nexecution:\n  replan_steps: 0.5\n", "execution.replan_steps"),
     ("problem: sorting-32\nexecution:\n  plunge_speed: 0\n", "execution.plunge_speed"),
     ("problem: sorting-32\npusher_driver: {force_limit: -1}\n", "pusher_driver.force_limit"),
     ("problem: sorting-32\npusher_driver: !SimGantryDriver {fence_mass: 0}\n",
@@ -658,6 +660,30 @@ def test_aim_margin_tightens_the_planners_goal_but_not_the_runs_end(tmp_path):
         distances = np.hypot(*(true[:, :2] - [[0.03, 0.0], [0.0, 0.06]]).T)
         assert record.objects_at_goal == 1  # the mover, by the problem's 10 mm
         assert record.measured_cost == pytest.approx(distances.sum() + 0.05 * misses, abs=1e-4)
+
+
+def test_stop_margin_ends_the_run_further_inside_but_changes_no_plan_before(tmp_path):
+    """The mover 8 mm from its goal (tolerance 10 mm) ends the run at once without a stop
+    margin; with stop_margin 8 mm the controller plans to the 2 mm tolerance and pushes it
+    in. With the mover 60 mm off (pose noise off), the first push is the same with and
+    without the margin: the margin changes nothing before the first measured goal."""
+    for margin, pushed in [(0.0, False), (0.008, True)]:
+        scenario = _one_block_files(tmp_path, 0.022, {"stop_margin": margin})
+        metrics = run_rearrangement(load_rearrangement_scenario(scenario), tmp_path,
+                                    replay=False, progress=False).metrics
+        assert metrics["success"] and (metrics["pushes"] > 0) == pushed
+        assert metrics["stop_reason"] == "goal reached (measured)"
+        if pushed:
+            assert metrics["final_distances"][0] < 0.002 + 0.0005
+    first = []
+    for margin in (0.0, 0.008):
+        path = _one_block_files(tmp_path, -0.03, {"stop_margin": margin})
+        _, _, built, simulator, root = _diagram(path=path, position_noise=0.0)
+        simulator.Initialize()
+        simulator.AdvanceTo(0.5)
+        first.append(built.controller.state(built.controller.GetMyContextFromRoot(root))
+                     .records[0])
+    assert dc.replace(first[0], plan_seconds=0.0) == dc.replace(first[1], plan_seconds=0.0)
 
 
 def _done_time(scenario_path: Path, until: float = 3.0) -> tuple[float, ControllerState]:
