@@ -1,9 +1,10 @@
 # Word-IcRa closed loop with the receding-horizon ILS executor (beyond the thesis, which
 # could not execute ILS on hardware, section 3.6.4): the controller keeps the current ILS
-# plan, re-plans from the measured poses warm-started with the plan's remainder (1 CPU s of
-# ILS), and executes the next action only if the plan predicts a lower cost after it than
-# now (planning/rearrangement/receding.py; receding_rule below). Everything else as
-# word-icra.yaml.
+# plan, re-plans from the measured poses warm-started with the plan's remainder (15,000
+# Box2D steps of ILS, ~1 CPU s), and executes the next action only if the plan predicts a
+# lower cost than now (planning/rearrangement/receding.py; receding_rule below).
+# Everything else as word-icra.yaml. Session 17, 5 trials: 100 % at goal, 5 of 5 solved
+# (README, Table 3.4).
 base: word-icra.yaml
 execution:
   method: receding
