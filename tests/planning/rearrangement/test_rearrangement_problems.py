@@ -101,7 +101,9 @@ def test_cli_json_and_replay(tmp_path: Path, capsys, monkeypatch):
 
 
 def test_primitives_console_command_runs_rearrange(capsys):
-    assert primitives(["-v", "rearrange", "separate", "--json", "--time-limit", "10"]) == 0
+    # ILS stops at the goal, so the wall-clock limit only matters on a loaded machine: 10 s
+    # failed once beside five closed-loop trials on 2 cores.
+    assert primitives(["-v", "rearrange", "separate", "--json", "--time-limit", "60"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["success"] and out["fraction_at_goal"] == 1.0
     assert primitives(["rearrange", "no-such-problem"]) == 2
