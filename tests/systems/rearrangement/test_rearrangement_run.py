@@ -614,6 +614,23 @@ def _one_block_files(tmp_path: Path, mover_x: float, execution: dict,
     return scenario
 
 
+def _mover_metrics(tmp_path: Path, execution: dict) -> dict:
+    """The metrics of a run of _one_block_files with the mover 8 mm from its goal."""
+    scenario = _one_block_files(tmp_path, 0.022, execution)
+    return run_rearrangement(load_rearrangement_scenario(scenario), tmp_path, replay=False,
+                             progress=False).metrics
+
+
+def _first_record(path: Path = RUN_SCENARIO, changes: dict | None = None):
+    """The controller's first push record of `path` (with `changes`), pose noise off, and
+    the true block poses then."""
+    _, _, built, simulator, root = _diagram(changes, path=path, position_noise=0.0)
+    simulator.Initialize()
+    simulator.AdvanceTo(0.5)
+    record = built.controller.state(built.controller.GetMyContextFromRoot(root)).records[0]
+    return record, built.station.true_block_poses(root)
+
+
 def test_goal_margin_moves_the_measured_goal_inside_the_problems_tolerance(tmp_path):
     """The mover 8 mm from its goal is at goal by the problem's 10 mm: the run is done at
     once, no push, without a margin; with goal_margin 8 mm (the controller's tolerance
@@ -621,19 +638,12 @@ def test_goal_margin_moves_the_measured_goal_inside_the_problems_tolerance(tmp_p
     counts blocks at goal by the problem's test and cost by the planner's: the mover's
     distance plus the miss penalty."""
     for margin, pushed in [(0.0, False), (0.008, True)]:
-        scenario = _one_block_files(tmp_path, 0.022, {"goal_margin": margin})
-        metrics = run_rearrangement(load_rearrangement_scenario(scenario), tmp_path,
-                                    replay=False, progress=False).metrics
+        metrics = _mover_metrics(tmp_path, {"goal_margin": margin})
         assert metrics["success"] and (metrics["pushes"] > 0) == pushed
         assert metrics["stop_reason"] == "goal reached (measured)"
         if pushed:
             assert metrics["final_distances"][0] < 0.003
-    _, instance, built, simulator, root = _diagram(
-        {"goal_margin": 0.008, "miss_penalty": 0.05}, position_noise=0.0)
-    simulator.Initialize()
-    simulator.AdvanceTo(0.5)
-    record = built.controller.state(built.controller.GetMyContextFromRoot(root)).records[0]
-    true = built.station.true_block_poses(root)
+    record, true = _first_record(changes={"goal_margin": 0.008, "miss_penalty": 0.05})
     assert record.objects_at_goal == 1  # the bystander, 0 mm from its goal
     distance = float(np.hypot(*(true[0, :2] - [0.03, 0.0])))
     assert record.measured_cost == pytest.approx(distance + 0.05, abs=1e-4)
@@ -644,19 +654,12 @@ def test_aim_margin_tightens_the_planners_goal_but_not_the_runs_end(tmp_path):
     done at once, no push (it ends on the tolerance). With the bystander 25 mm off as well
     (pose noise off), the planner counts the mover as a miss too (its tolerance 2 mm): the
     first record's cost holds two miss penalties, one without the aim margin."""
-    scenario = _one_block_files(tmp_path, 0.022, {"aim_margin": 0.008})
-    metrics = run_rearrangement(load_rearrangement_scenario(scenario), tmp_path,
-                                replay=False, progress=False).metrics
+    metrics = _mover_metrics(tmp_path, {"aim_margin": 0.008})
     assert metrics["success"] and metrics["pushes"] == 0
     for aim, misses in [(0.0, 1), (0.008, 2)]:
         path = _one_block_files(tmp_path, 0.022, {"aim_margin": aim, "miss_penalty": 0.05},
                                 bystander_y=0.035)
-        _, _, built, simulator, root = _diagram(path=path, position_noise=0.0)
-        simulator.Initialize()
-        simulator.AdvanceTo(0.5)
-        context = built.controller.GetMyContextFromRoot(root)
-        record = built.controller.state(context).records[0]
-        true = built.station.true_block_poses(root)
+        record, true = _first_record(path)
         distances = np.hypot(*(true[:, :2] - [[0.03, 0.0], [0.0, 0.06]]).T)
         assert record.objects_at_goal == 1  # the mover, by the problem's 10 mm
         assert record.measured_cost == pytest.approx(distances.sum() + 0.05 * misses, abs=1e-4)
@@ -668,21 +671,13 @@ def test_stop_margin_ends_the_run_further_inside_but_changes_no_plan_before(tmp_
     in. With the mover 60 mm off (pose noise off), the first push is the same with and
     without the margin: the margin changes nothing before the first measured goal."""
     for margin, pushed in [(0.0, False), (0.008, True)]:
-        scenario = _one_block_files(tmp_path, 0.022, {"stop_margin": margin})
-        metrics = run_rearrangement(load_rearrangement_scenario(scenario), tmp_path,
-                                    replay=False, progress=False).metrics
+        metrics = _mover_metrics(tmp_path, {"stop_margin": margin})
         assert metrics["success"] and (metrics["pushes"] > 0) == pushed
         assert metrics["stop_reason"] == "goal reached (measured)"
         if pushed:
             assert metrics["final_distances"][0] < 0.002 + 0.0005
-    first = []
-    for margin in (0.0, 0.008):
-        path = _one_block_files(tmp_path, -0.03, {"stop_margin": margin})
-        _, _, built, simulator, root = _diagram(path=path, position_noise=0.0)
-        simulator.Initialize()
-        simulator.AdvanceTo(0.5)
-        first.append(built.controller.state(built.controller.GetMyContextFromRoot(root))
-                     .records[0])
+    first = [_first_record(_one_block_files(tmp_path, -0.03, {"stop_margin": m}))[0]
+             for m in (0.0, 0.008)]
     assert dc.replace(first[0], plan_seconds=0.0) == dc.replace(first[1], plan_seconds=0.0)
 
 
